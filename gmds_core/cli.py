@@ -1,0 +1,212 @@
+"""The ``gmds`` command: match, evaluate, and the demo that the main job runs."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .correspondence import load_correspondence
+from .errors import GMDSError
+from .evaluation import evaluate_map
+from .geodesics import GEODESIC_METHODS, GeodesicOracle
+from .gmds import GMDSOptions, GMDSProblem, iter_match
+from .optimize import OPTIMIZERS
+
+__all__ = ["main"]
+
+
+def _parse_seeds(text: str) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        left, right = text.split(":")
+        src = np.array([int(v) for v in left.split(",") if v.strip()], dtype=np.int64)
+        tgt = np.array([int(v) for v in right.split(",") if v.strip()], dtype=np.int64)
+    except ValueError:
+        raise GMDSError(f"--seeds {text!r}: write source ids, a colon, target ids, e.g. 12,40,77:3,99,150") from None
+    if len(src) != len(tgt):
+        raise GMDSError(f"--seeds {text!r}: {len(src)} source ids but {len(tgt)} target ids")
+    return src, tgt
+
+
+def _read_mask(path: str, n_vertices: int) -> np.ndarray:
+    p = Path(path)
+    if not p.is_file():
+        raise GMDSError(f"{p}: no such mask file")
+    if p.suffix == ".npy":
+        try:
+            mask = np.load(p, allow_pickle=False)
+        except Exception as exc:
+            raise GMDSError(f"{p}: not a .npy array ({exc})") from None
+        if mask.dtype != bool or mask.shape != (n_vertices,):
+            raise GMDSError(f"{p}: expected a boolean array of shape ({n_vertices},), got {mask.dtype} {mask.shape}")
+        return mask
+    try:
+        ids = np.loadtxt(p, dtype=np.int64, ndmin=1)
+    except ValueError:
+        raise GMDSError(f"{p}: a mask file holds 0-based vertex ids, one a line") from None
+    bad = ids[(ids < 0) | (ids >= n_vertices)]
+    if len(bad):
+        raise GMDSError(f"{p}: vertex id {int(bad[0])} is out of range (the source has {n_vertices} vertices)")
+    mask = np.zeros(n_vertices, dtype=bool)
+    mask[ids] = True
+    return mask
+
+
+def _read_truth(spec: str, corr, n_source: int) -> np.ndarray:
+    if spec == "identity":
+        return corr.source_vertices
+    p = Path(spec)
+    if not p.is_file():
+        raise GMDSError(f"--gt {spec}: give 'identity' or a file of 0-based target ids, one per source vertex")
+    truth = np.loadtxt(p, dtype=np.int64, ndmin=1)
+    if len(truth) != n_source:
+        raise GMDSError(f"{p}: {len(truth)} lines but the source has {n_source} vertices")
+    return truth[corr.source_vertices]
+
+
+def _run_match(problem, options, stream):
+    """Run the solver with a progress bar; returns the correspondence."""
+    from tqdm import tqdm
+
+    steps = iter_match(problem, options)
+    bar = tqdm(total=None, file=stream, unit="it", dynamic_ncols=True, disable=None)
+    try:
+        while True:
+            try:
+                report = next(steps)
+            except StopIteration as done:
+                return done.value
+            bar.update(1)
+            if report.stage in ("optimize", "initialization") and report.n_points:
+                bar.set_description(f"level {report.level}/{report.n_levels} ({report.n_points} pts)")
+                bar.set_postfix_str(f"distortion {report.distortion:.4g}")
+            else:
+                bar.set_description(report.message or report.stage)
+    finally:
+        bar.close()
+
+
+def _cmd_match(args) -> int:
+    from .mesh_io import read_mesh
+
+    source = read_mesh(args.source, largest_component=args.largest_component)
+    target = read_mesh(args.target, largest_component=args.largest_component)
+    seeds = _parse_seeds(args.seeds) if args.seeds else (None, None)
+    mask = _read_mask(args.mask_source, source.n_vertices) if args.mask_source else None
+    options = GMDSOptions(
+        n_samples=args.samples, levels=args.levels, p=args.p, optimizer=args.optimizer,
+        max_iterations=args.iterations, geodesics=args.geodesics, dense=args.dense, seed=args.seed,
+        mask_criterion=args.mask_criterion,
+    )
+    problem = GMDSProblem(source, target, mask, *seeds)
+    start = time.perf_counter()
+    corr = _run_match(problem, options, sys.stderr)
+    corr.save(args.output)
+    print(
+        f"matched {len(corr.source_vertices)} samples in {time.perf_counter() - start:.1f} s, "
+        f"distortion {corr.distortion:.4g}, written to {args.output}"
+    )
+    return 0
+
+
+def _cmd_evaluate(args) -> int:
+    from .mesh_io import read_mesh
+
+    corr = load_correspondence(args.result)
+    source = read_mesh(args.source)
+    target = read_mesh(args.target)
+    if corr.source_vertices.max() >= source.n_vertices:
+        raise GMDSError(f"{args.result} refers to source vertices beyond {source.name}'s {source.n_vertices}")
+    truth = _read_truth(args.gt, corr, source.n_vertices)
+    if truth.max() >= target.n_vertices:
+        raise GMDSError(f"ground truth refers to target vertices beyond {target.name}'s {target.n_vertices}")
+    symmetry = None
+    if args.symmetry:
+        symmetry = np.loadtxt(args.symmetry, dtype=np.int64, ndmin=1)
+        if len(symmetry) != target.n_vertices:
+            raise GMDSError(f"{args.symmetry}: {len(symmetry)} lines but the target has {target.n_vertices} vertices")
+    oracle = GeodesicOracle(target, args.geodesics)
+    report = evaluate_map(oracle, corr.target_points, truth, symmetry)
+    print(f"{len(truth)} samples")
+    print("\n".join(report.lines()))
+    return 0
+
+
+def _cmd_demo(args) -> int:
+    from .demo import ensure_demo_pair
+    from .mesh_io import read_mesh
+
+    folder = Path(args.assets)
+    src_path, tgt_path = ensure_demo_pair(folder)
+    source, target = read_mesh(src_path), read_mesh(tgt_path)
+    print(f"demo pair: {src_path} ({source.n_vertices} vertices) -> {tgt_path}")
+    options = GMDSOptions(n_samples=args.samples, levels=args.levels)
+    start = time.perf_counter()
+    corr = _run_match(GMDSProblem(source, target), options, sys.stderr)
+    out = folder / "demo_result.npz"
+    corr.save(out)
+    report = evaluate_map(GeodesicOracle(target, options.geodesics), corr.target_points, corr.source_vertices)
+    print(f"matched {len(corr.source_vertices)} samples in {time.perf_counter() - start:.1f} s -> {out}")
+    print("\n".join(report.lines()))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``gmds``."""
+    parser = argparse.ArgumentParser(prog="gmds", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    m = sub.add_parser("match", help="embed a farthest-point sample of SOURCE into TARGET")
+    m.add_argument("source")
+    m.add_argument("target")
+    m.add_argument("-o", "--output", required=True, help="result .npz")
+    m.add_argument("--samples", type=int, default=200)
+    m.add_argument("--levels", type=int, default=6)
+    m.add_argument("--p", type=float, default=2.0, help="stress exponent; 'inf' for the max distortion")
+    m.add_argument("--optimizer", choices=OPTIMIZERS, default="cg")
+    m.add_argument("--iterations", type=int, default=100, help="iterations per level")
+    m.add_argument("--seeds", help="seed pairs as SRC_IDS:TGT_IDS, e.g. 12,40,77:3,99,150")
+    m.add_argument("--mask-source", help="removed source region: vertex ids (one a line) or a .npy bool array")
+    m.add_argument("--mask-criterion", choices=("full", "boundary"), default="full")
+    m.add_argument("--geodesics", choices=GEODESIC_METHODS, default="fmm")
+    m.add_argument("--dense", action="store_true", help="also map every source vertex")
+    m.add_argument("--seed", type=int, default=0, help="random seed")
+    m.add_argument("--largest-component", action="store_true", help="keep only the largest connected piece")
+    m.set_defaults(run=_cmd_match)
+
+    e = sub.add_parser("evaluate", help="geodesic error of a result against ground truth")
+    e.add_argument("result")
+    e.add_argument("source")
+    e.add_argument("target")
+    e.add_argument("--gt", default="identity", help="'identity' or a file: line i = target vertex of source vertex i")
+    e.add_argument("--symmetry", help="file: line i = left/right mirror vertex of target vertex i")
+    e.add_argument("--geodesics", choices=GEODESIC_METHODS, default="fmm")
+    e.set_defaults(run=_cmd_evaluate)
+
+    d = sub.add_parser("demo", help="match the generated demo pair in assets/ and report its accuracy")
+    d.add_argument("--assets", default="assets")
+    d.add_argument("--samples", type=int, default=200)
+    d.add_argument("--levels", type=int, default=6)
+    d.set_defaults(run=_cmd_demo)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except GMDSError as exc:
+        print(f"gmds: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("gmds: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

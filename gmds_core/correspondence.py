@@ -1,0 +1,169 @@
+"""The result of a match: source samples, their images on the target, and the solve's history."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import GMDSError
+from .mesh import TriMesh
+from .surface_points import SurfacePoints
+from .typed import FloatArray, IndexArray
+
+__all__ = ["Correspondence", "LevelRecord", "load_correspondence"]
+
+
+@dataclass(frozen=True)
+class LevelRecord:
+    """One multiresolution level (Fig. 11 of the paper).
+
+    Attributes
+    ----------
+    source_vertices : (n,) int
+        Source samples of the level.
+    initial : SurfacePoints
+        Where the level's points started on the target.
+    final : SurfacePoints
+        Where they ended.
+    stress : float
+        Objective at the end of the level.
+    distortion : float
+        Objective in distance units.
+    iterations : int
+    """
+
+    source_vertices: IndexArray
+    initial: SurfacePoints
+    final: SurfacePoints
+    stress: float
+    distortion: float
+    iterations: int
+
+
+@dataclass(frozen=True)
+class Correspondence:
+    """Map from source samples (and optionally every source vertex) to target surface points.
+
+    Attributes
+    ----------
+    source_vertices : (N,) int
+        Sample vertex ids on the source, in farthest-point order.
+    target_points : SurfacePoints
+        Image of each sample on the target.
+    stress : float
+        Final objective (weighted stress per pair, eq. 7 to the p-th power).
+    distortion : float
+        Final objective in distance units.
+    weights : (N, N) float
+        Pair weights used (zeros where a mask made a geodesic inconsistent).
+    levels : tuple of LevelRecord
+    dense : SurfacePoints or None
+        Image of every source vertex (``n_source_vertices`` points), when asked for.
+    """
+
+    source_vertices: IndexArray
+    target_points: SurfacePoints
+    stress: float
+    distortion: float
+    weights: FloatArray
+    levels: tuple[LevelRecord, ...] = field(default=())
+    dense: SurfacePoints | None = None
+
+    def target_positions(self, target: TriMesh) -> FloatArray:
+        """(N, 3) float: the sample images in space."""
+        return self.target_points.to_cartesian(target)
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the correspondence to an ``.npz`` file, atomically.
+
+        Keys: ``source_vertices`` (N,), ``target_faces`` (N,), ``target_barycentric``
+        (N, 3), ``stress``, ``distortion``, ``weights`` (N, N), per-level arrays
+        ``level_sizes``, ``level_initial_faces``/``_barycentric`` and
+        ``level_stress``, and with a dense map ``dense_target_faces`` (M,) and
+        ``dense_target_barycentric`` (M, 3).
+        """
+        path = Path(path)
+        arrays = {
+            "source_vertices": self.source_vertices,
+            "target_faces": self.target_points.faces,
+            "target_barycentric": self.target_points.bary,
+            "stress": np.float64(self.stress),
+            "distortion": np.float64(self.distortion),
+            "weights": self.weights.astype(np.float32),
+        }
+        if self.levels:
+            arrays["level_sizes"] = np.array([len(lv.source_vertices) for lv in self.levels])
+            arrays["level_stress"] = np.array([lv.stress for lv in self.levels])
+            arrays["level_distortion"] = np.array([lv.distortion for lv in self.levels])
+            arrays["level_iterations"] = np.array([lv.iterations for lv in self.levels])
+            arrays["level_initial_faces"] = np.concatenate([lv.initial.faces for lv in self.levels])
+            arrays["level_initial_barycentric"] = np.concatenate([lv.initial.bary for lv in self.levels])
+            arrays["level_final_faces"] = np.concatenate([lv.final.faces for lv in self.levels])
+            arrays["level_final_barycentric"] = np.concatenate([lv.final.bary for lv in self.levels])
+        if self.dense is not None:
+            arrays["dense_target_faces"] = self.dense.faces
+            arrays["dense_target_barycentric"] = self.dense.bary
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp.npz", dir=path.parent)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez_compressed(fh, **arrays)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+
+
+def load_correspondence(path: str | os.PathLike) -> Correspondence:
+    """Read a correspondence written by :meth:`Correspondence.save`.
+
+    Raises
+    ------
+    GMDSError
+        When the file is missing, not an npz archive, or lacks the required keys.
+    """
+    path = Path(path)
+    try:
+        data = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise GMDSError(f"{path}: no such correspondence file") from None
+    except Exception as exc:
+        raise GMDSError(f"{path}: not a correspondence file ({exc})") from None
+    with data:
+        missing = {"source_vertices", "target_faces", "target_barycentric"} - set(data.files)
+        if missing:
+            raise GMDSError(f"{path}: missing {', '.join(sorted(missing))}; write it with `gmds match`")
+        n = len(data["source_vertices"])
+        levels: list[LevelRecord] = []
+        if "level_sizes" in data.files:
+            start = 0
+            sizes = data["level_sizes"]
+            for r, size in enumerate(sizes):
+                sl = slice(start, start + int(size))
+                levels.append(
+                    LevelRecord(
+                        data["source_vertices"][: int(size)],
+                        SurfacePoints(data["level_initial_faces"][sl], data["level_initial_barycentric"][sl]),
+                        SurfacePoints(data["level_final_faces"][sl], data["level_final_barycentric"][sl]),
+                        float(data["level_stress"][r]),
+                        float(data["level_distortion"][r]),
+                        int(data["level_iterations"][r]),
+                    )
+                )
+                start += int(size)
+        dense = None
+        if "dense_target_faces" in data.files:
+            dense = SurfacePoints(data["dense_target_faces"], data["dense_target_barycentric"])
+        return Correspondence(
+            source_vertices=data["source_vertices"].astype(np.int64),
+            target_points=SurfacePoints(data["target_faces"], data["target_barycentric"]),
+            stress=float(data["stress"]) if "stress" in data.files else float("nan"),
+            distortion=float(data["distortion"]) if "distortion" in data.files else float("nan"),
+            weights=data["weights"].astype(np.float64) if "weights" in data.files else np.ones((n, n)),
+            levels=tuple(levels),
+            dense=dense,
+        )

@@ -1,0 +1,413 @@
+"""Generalized MDS: embed a farthest-point sample of the source into the target surface.
+
+``iter_match`` is the solver as a generator (each yield a progress report and a cancel
+point, the return value the :class:`Correspondence`); ``match`` runs it to the end.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .correspondence import Correspondence, LevelRecord
+from .dense_map import dense_map
+from .errors import GMDSError
+from .geodesics import GEODESIC_METHODS, GeodesicOracle
+from .initialization import coarse_assignments, distance_quantiles, interpolate_points
+from .mesh import TriMesh
+from .objective import EmbeddingObjective
+from .optimize import OPTIMIZERS, minimize
+from .partial import boundary_weights, consistency_weights, crop
+from .sampling import farthest_point_sampling, level_sizes
+from .surface_points import SurfacePoints
+from .typed import BoolArray, IndexArray
+
+__all__ = ["GMDSOptions", "GMDSProblem", "IterationReport", "iter_match", "match"]
+
+MASK_CRITERIA = ("full", "boundary")
+
+
+@dataclass(frozen=True)
+class GMDSOptions:
+    """Settings of a match.
+
+    Attributes
+    ----------
+    n_samples : int
+        Source samples N at the finest level.
+    levels : int
+        Multiresolution levels R.
+    p : float
+        Stress exponent (``float("inf")`` for the max distortion of eq. 3).
+    optimizer : {"cg", "steepest", "block"}
+    max_iterations : int
+        Iterations per level.
+    tolerance : float
+        Relative stress decrease below which a level stops.
+    geodesics : {"heat", "fmm"}
+    coarse_points : int
+        Points of the coarsest level when no seeds are given.
+    target_candidates : int
+        Farthest-point candidates on the target searched by the automatic start.
+    hypotheses : int
+        Best coarse assignments refined over two levels before one is kept.
+    neighbours : int
+        Size of the neighbourhood in eq. (6).
+    mask_criterion : {"full", "boundary"}
+        How a source mask becomes pair weights: compare geodesics on the cropped and
+        the full surface, or (when only the cropped one is trusted) the boundary test.
+    dense : bool
+        Also map every source vertex.
+    seed : int
+        Seed of the random generator (start of the farthest point sampling).
+    gamma, beta : float
+        Armijo parameters.
+    """
+
+    n_samples: int = 200
+    levels: int = 6
+    p: float = 2.0
+    optimizer: str = "cg"
+    max_iterations: int = 100
+    tolerance: float = 1e-4
+    geodesics: str = "fmm"
+    coarse_points: int = 8
+    target_candidates: int = 64
+    hypotheses: int = 4
+    neighbours: int = 10
+    mask_criterion: str = "full"
+    dense: bool = False
+    seed: int = 0
+    gamma: float = 0.3
+    beta: float = 0.5
+
+    def __post_init__(self) -> None:
+        checks = [
+            (self.n_samples >= 3, f"n_samples must be at least 3, got {self.n_samples}"),
+            (self.levels >= 1, f"levels must be at least 1, got {self.levels}"),
+            (self.p >= 1, f"p must be >= 1 (or inf), got {self.p}"),
+            (self.optimizer in OPTIMIZERS, f"optimizer must be one of {', '.join(OPTIMIZERS)}"),
+            (self.max_iterations >= 0, "max_iterations must be >= 0"),
+            (self.geodesics in GEODESIC_METHODS, f"geodesics must be one of {', '.join(GEODESIC_METHODS)}"),
+            (self.coarse_points >= 3, "coarse_points must be at least 3"),
+            (self.mask_criterion in MASK_CRITERIA, f"mask_criterion must be one of {', '.join(MASK_CRITERIA)}"),
+            (0 < self.gamma < 1 and 0 < self.beta < 1, "gamma and beta must lie in (0, 1)"),
+            (self.hypotheses >= 1, "hypotheses must be at least 1"),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise GMDSError(message)
+
+
+@dataclass(frozen=True, eq=False)
+class GMDSProblem:
+    """What to match: an immutable snapshot, so edits in a GUI cannot race a running solve.
+
+    Attributes
+    ----------
+    source, target : TriMesh
+    source_mask : (M_s,) bool or None
+        True on the source vertices of a removed region (the lips).
+    seed_source, seed_target : (k,) int or None
+        Seed pairs: the coarsest level starts with ``seed_source[i]`` on ``seed_target[i]``.
+    """
+
+    source: TriMesh
+    target: TriMesh
+    source_mask: BoolArray | None = None
+    seed_source: IndexArray | None = None
+    seed_target: IndexArray | None = None
+
+    def __post_init__(self) -> None:
+        if (self.seed_source is None) != (self.seed_target is None):
+            raise GMDSError("seeds come in pairs: give source and target ids together")
+        if self.seed_source is not None:
+            s = np.asarray(self.seed_source, dtype=np.int64).ravel()
+            t = np.asarray(self.seed_target, dtype=np.int64).ravel()
+            if len(s) != len(t):
+                raise GMDSError(f"{len(s)} source seeds but {len(t)} target seeds: give one target per source")
+            if len(s) == 0:
+                s = t = None
+            else:
+                for ids, mesh in ((s, self.source), (t, self.target)):
+                    bad = ids[(ids < 0) | (ids >= mesh.n_vertices)]
+                    if len(bad):
+                        raise GMDSError(
+                            f"seed vertex {int(bad[0])} is out of range for {mesh.name} "
+                            f"({mesh.n_vertices} vertices, ids 0..{mesh.n_vertices - 1})"
+                        )
+                if len(np.unique(s)) != len(s):
+                    raise GMDSError("a source vertex is seeded twice: each seed needs its own source vertex")
+            object.__setattr__(self, "seed_source", s)
+            object.__setattr__(self, "seed_target", t)
+        if self.source_mask is not None:
+            mask = np.asarray(self.source_mask, dtype=bool).ravel()
+            if mask.shape != (self.source.n_vertices,):
+                raise GMDSError(
+                    f"the mask has {mask.size} entries but the source has {self.source.n_vertices} vertices"
+                )
+            if mask.all():
+                raise GMDSError("the mask removes every source vertex: paint a smaller region")
+            if not mask.any():
+                mask = None
+            elif self.seed_source is not None and mask[self.seed_source].any():
+                raise GMDSError("a seed lies inside the mask: move it out or erase the mask there")
+            object.__setattr__(self, "source_mask", mask)
+
+
+@dataclass(frozen=True)
+class IterationReport:
+    """Progress of a running match.
+
+    Attributes
+    ----------
+    stage : str
+        ``"geodesics"``, ``"sampling"``, ``"initialization"``, ``"optimize"``, ``"dense"``.
+    level : int
+        Current level (1-based; 0 before the first).
+    n_levels : int
+    iteration : int
+        Iteration within the level.
+    stress : float
+    distortion : float
+    step : float
+        Longest displacement of the last step.
+    n_points : int
+    source_vertices : (n,) int or None
+        Source samples of the current level.
+    points : SurfacePoints or None
+        Their current images on the target.
+    message : str
+    """
+
+    stage: str
+    level: int = 0
+    n_levels: int = 0
+    iteration: int = 0
+    stress: float = float("nan")
+    distortion: float = float("nan")
+    step: float = 0.0
+    n_points: int = 0
+    source_vertices: IndexArray | None = None
+    points: SurfacePoints | None = field(default=None, repr=False)
+    message: str = ""
+
+
+def _source_setup(problem: GMDSProblem, options: GMDSOptions, rng):
+    """Samples on the (cropped) source, their distances and the pair weights."""
+    n = options.n_samples
+    source = problem.source
+    full = GeodesicOracle(source, options.geodesics)
+    first = problem.seed_source
+    if problem.source_mask is None:
+        if n > source.n_vertices:
+            raise GMDSError(f"{n} samples asked but {source.name} has only {source.n_vertices} vertices")
+        samples = farthest_point_sampling(full, n, first=first, rng=rng)
+        return full, samples, full.pairwise(samples), np.ones((n, n))
+    cropped, ids = crop(source, problem.source_mask)
+    if n > cropped.n_vertices:
+        raise GMDSError(f"{n} samples asked but only {cropped.n_vertices} source vertices are outside the mask")
+    local = GeodesicOracle(cropped, options.geodesics)
+    to_local = -np.ones(source.n_vertices, dtype=np.int64)
+    to_local[ids] = np.arange(len(ids))
+    local_first = None if first is None else to_local[first]
+    if local_first is not None and np.any(local_first < 0):
+        raise GMDSError("a seed lies on a piece the mask cuts off: move it to the main part")
+    local_samples = farthest_point_sampling(local, n, first=local_first, rng=rng)
+    samples = ids[local_samples]
+    d_cropped = local.pairwise(local_samples)
+    if options.mask_criterion == "full":
+        d_full = full.pairwise(samples)
+        tol = 0.03 * d_full + 2.0 * source.mean_edge_length
+        weights = consistency_weights(d_full, d_cropped, tol)
+    else:
+        touching = np.unique(source.faces[problem.source_mask[source.faces].any(axis=1)])
+        rim = to_local[touching]
+        weights = boundary_weights(local, local_samples, rim[rim >= 0])
+    return full, samples, d_cropped, weights
+
+
+def iter_match(
+    problem: GMDSProblem,
+    options: GMDSOptions | None = None,
+    *,
+    target_oracle: GeodesicOracle | None = None,
+) -> Generator[IterationReport, None, Correspondence]:
+    """Run GMDS, yielding a report after every iteration.
+
+    Parameters
+    ----------
+    problem : GMDSProblem
+    options : GMDSOptions, optional
+    target_oracle : GeodesicOracle, optional
+        Reuse cached target rows between runs on the same target.
+
+    Yields
+    ------
+    IterationReport
+        Progress; stopping the iteration (``close()``) cancels the match.
+
+    Returns
+    -------
+    Correspondence
+    """
+    options = options or GMDSOptions()
+    rng = np.random.default_rng(options.seed)
+    target = problem.target
+    yield IterationReport("geodesics", message=f"preparing geodesics on {problem.source.name}")
+    source_oracle, samples, d_source, weights = _source_setup(problem, options, rng)
+    yield IterationReport("sampling", n_points=len(samples), message=f"{len(samples)} source samples")
+    if target_oracle is None or target_oracle.mesh is not target:
+        target_oracle = GeodesicOracle(target, options.geodesics)
+
+    seeded = problem.seed_source is not None
+    coarse = len(problem.seed_source) if seeded else options.coarse_points
+    sizes = level_sizes(len(samples), options.levels, coarse)
+    n_levels = len(sizes)
+    source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling
+
+    def optimize_level(level, start_points, size, label):
+        objective = EmbeddingObjective(
+            target_oracle, d_source[:size, :size], weights[:size, :size], options.p
+        )
+        steps = minimize(
+            objective,
+            start_points,
+            method=options.optimizer,
+            max_iterations=options.max_iterations,
+            tolerance=options.tolerance,
+            gamma=options.gamma,
+            beta=options.beta,
+        )
+        points, iterations, last = start_points, 0, None
+        while True:
+            try:
+                report = next(steps)
+            except StopIteration as done:
+                points = done.value
+                break
+            iterations, last = report.iteration, report
+            yield IterationReport(
+                label, level, n_levels, report.iteration, report.value, report.distortion,
+                report.step, size, samples[:size], report.points,
+            )
+        final = objective(points, gradient=False) if last is None else last
+        stress = final.value
+        return LevelRecord(samples[:size], start_points, points, stress, final.distortion, iterations)
+
+    def extend(record: LevelRecord, size: int) -> SurfacePoints:
+        n_old = len(record.source_vertices)
+        new = interpolate_points(
+            target_oracle,
+            record.final,
+            d_source[n_old:size, :n_old],
+            neighbours=options.neighbours,
+        )
+        return record.final.concat(new)
+
+    # -- coarsest level: seeds, or the best of several automatic hypotheses
+    if seeded:
+        starts = [SurfacePoints.from_vertices(target, problem.seed_target)]
+    else:
+        starts = list(
+            _automatic_starts(source_oracle, target_oracle, samples[:coarse], d_source[:coarse, :coarse],
+                              weights[:coarse, :coarse], options, rng)
+        )
+    yield IterationReport("initialization", 1, n_levels, n_points=coarse,
+                          message=f"{len(starts)} coarse hypotheses")
+    best: list[LevelRecord] | None = None
+    probe_levels = 1 if (len(starts) == 1 or n_levels == 1) else 2
+    for start in starts:
+        trial = [(yield from optimize_level(1, start, sizes[0], "initialization"))]
+        if probe_levels == 2:
+            trial.append((yield from optimize_level(2, extend(trial[0], sizes[1]), sizes[1], "initialization")))
+        if best is None or trial[-1].distortion < best[-1].distortion:
+            best = trial
+    records = best
+    for level in range(len(records) + 1, n_levels + 1):
+        size = sizes[level - 1]
+        records.append((yield from optimize_level(level, extend(records[-1], size), size, "optimize")))
+
+    final = records[-1]
+    dense = None
+    if options.dense:
+        yield IterationReport("dense", n_levels, n_levels, message="mapping every source vertex")
+        dense = dense_map(source_rows, target_oracle, final.final, neighbours=options.neighbours)
+    return Correspondence(
+        source_vertices=samples,
+        target_points=final.final,
+        stress=final.stress,
+        distortion=final.distortion,
+        weights=weights,
+        levels=tuple(records),
+        dense=dense,
+    )
+
+
+def _automatic_starts(source_oracle, target_oracle, coarse_ids, d_coarse, w_coarse, options, rng):
+    """Coarse target positions from a descriptor-guided search over target extremities."""
+    source, target = source_oracle.mesh, target_oracle.mesh
+    m = min(options.target_candidates, target.n_vertices)
+    candidates = farthest_point_sampling(target_oracle, m, rng=rng)
+    d_candidates = target_oracle.pairwise(candidates)
+    scale_s, scale_t = np.sqrt(source.area), np.sqrt(target.area)
+    desc_s = distance_quantiles(source_oracle.rows(coarse_ids), source.vertex_areas, scale_s)
+    desc_t = distance_quantiles(target_oracle.rows(candidates), target.vertex_areas, scale_t)
+    k = len(coarse_ids)
+    # squared descriptor gap, in the same squared-length units as the pair residuals
+    descriptor_cost = k * scale_s**2 * np.mean((desc_s[:, None, :] - desc_t[None, :, :]) ** 2, axis=2)
+    assignments, _ = coarse_assignments(
+        d_coarse, d_candidates * (scale_s / scale_t), descriptor_cost,
+        source_weights=w_coarse, keep=max(4 * options.hypotheses, 8),
+    )
+    chosen: list[np.ndarray] = []
+    for a in assignments:
+        verts = candidates[a]
+        if any(np.sum(c != verts) < 2 for c in chosen):
+            continue  # differs in one point only: the optimization will sort it out
+        chosen.append(verts)
+        if len(chosen) == options.hypotheses:
+            break
+    for verts in chosen:
+        yield SurfacePoints.from_vertices(target, verts)
+
+
+def match(
+    source: TriMesh,
+    target: TriMesh,
+    options: GMDSOptions | None = None,
+    *,
+    source_mask: BoolArray | None = None,
+    seeds: tuple[IndexArray, IndexArray] | None = None,
+    **option_overrides,
+) -> Correspondence:
+    """Find the minimum-distortion correspondence from ``source`` into ``target``.
+
+    Parameters
+    ----------
+    source, target : TriMesh
+    options : GMDSOptions, optional
+    source_mask : (M_s,) bool, optional
+        Removed source region (Section 4).
+    seeds : (source_ids, target_ids), optional
+    **option_overrides
+        Fields of :class:`GMDSOptions`, e.g. ``n_samples=100``.
+
+    Returns
+    -------
+    Correspondence
+
+    Examples
+    --------
+    >>> corr = match(read_mesh("a.off"), read_mesh("b.off"), n_samples=100)  # doctest: +SKIP
+    """
+    options = replace(options or GMDSOptions(), **option_overrides)
+    seed_s, seed_t = seeds if seeds is not None else (None, None)
+    steps = iter_match(GMDSProblem(source, target, source_mask, seed_s, seed_t), options)
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return done.value
