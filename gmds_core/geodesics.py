@@ -157,10 +157,12 @@ class GeodesicOracle:
         -------
         (M,) float
         """
-        vertex_set = np.asarray(vertex_set, dtype=np.int64)
-        if self._heat is not None:
-            return self._heat.distance_to_set(vertex_set)
-        return self.rows(vertex_set).min(axis=0)
+        vertex_set = np.unique(np.asarray(vertex_set, dtype=np.int64))
+        nearest = np.full(self.mesh.n_vertices, np.inf)
+        for start in range(0, len(vertex_set), 256):
+            chunk = self._compute(vertex_set[start : start + 256])  # not cached: used once
+            np.minimum(nearest, chunk.min(axis=0), out=nearest)
+        return nearest
 
     def full_matrix(self) -> FloatArray:
         """All-pairs (M, M) distances, for small meshes only.

@@ -115,25 +115,7 @@ class HeatMethodSolver:
         rhs[sources, np.arange(k)] = 1.0
         return self._distance_fields(rhs, sources)
 
-    def distance_to_set(self, vertex_set: IndexArray) -> FloatArray:
-        """Distance from every vertex to the nearest vertex of a set.
-
-        Parameters
-        ----------
-        vertex_set : (s,) int
-
-        Returns
-        -------
-        (M,) float
-        """
-        vertex_set = np.unique(np.asarray(vertex_set, dtype=np.int64))
-        rhs = np.zeros((self.mesh.n_vertices, 1))
-        rhs[vertex_set, 0] = self.mesh.vertex_areas[vertex_set]
-        return self._distance_fields(rhs, None, vertex_set)[0]
-
-    def _distance_fields(
-        self, rhs: FloatArray, sources: IndexArray | None, zero_set: IndexArray | None = None
-    ) -> FloatArray:
+    def _distance_fields(self, rhs: FloatArray, sources: IndexArray) -> FloatArray:
         n_faces = self.mesh.n_faces
         field = None
         for neumann, dirichlet in reversed(self._heat):  # far field first, finer times overwrite
@@ -151,9 +133,6 @@ class HeatMethodSolver:
             resolved = u[self.mesh.faces].min(axis=1) > _RESOLVED * u.max(axis=0)  # (F, k)
             field = np.where(resolved[None], x, field)
         phi = self._poisson.solve(self._div @ field.reshape(3 * n_faces, -1))  # (M, k)
-        if sources is not None:
-            phi -= phi[sources, np.arange(len(sources))][None, :]
-        else:
-            phi -= phi[zero_set].mean(axis=0, keepdims=True)
+        phi -= phi[sources, np.arange(len(sources))][None, :]
         np.maximum(phi, 0.0, out=phi)
         return np.ascontiguousarray(phi.T)

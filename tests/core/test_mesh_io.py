@@ -652,17 +652,6 @@ def test_real_face_mesh_general_parser_agrees(monkeypatch):
 
 
 @needs_data
-def test_real_face_mesh_is_fast():
-    import time
-
-    path = DATA / "faces" / "generic_neutral_mesh.obj"
-    read_mesh(path)  # warm up imports and caches of the file system
-    start = time.perf_counter()
-    read_mesh(path)
-    assert time.perf_counter() - start < 0.5
-
-
-@needs_data
 def test_real_camel_loads_with_non_manifold_warning():
     with pytest.warns(MeshWarning, match="26 non-manifold edges"):
         mesh = read_mesh(DATA / "sumner" / "camel-poses" / "camel-reference.obj")

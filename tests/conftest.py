@@ -1,0 +1,37 @@
+"""Shared fixtures: small analytic meshes and the path of the real data."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
+needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="../shared/data is not beside the checkout")
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(0)
+
+
+@pytest.fixture(scope="session")
+def sphere():
+    from gmds_core.shapes import icosphere
+
+    return icosphere(4)
+
+
+@pytest.fixture(scope="session")
+def plane():
+    from gmds_core.shapes import plane_grid
+
+    return plane_grid(40, 40, jitter=0.2, rng=np.random.default_rng(1))
+
+
+@pytest.fixture(scope="session")
+def cylinder():
+    from gmds_core.shapes import open_cylinder
+
+    return open_cylinder(64, 33, radius=1.0, height=3.0)

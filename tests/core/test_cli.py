@@ -1,0 +1,59 @@
+"""The gmds command line: match, evaluate, errors with one-line messages."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gmds_core.cli import main
+from gmds_core.demo import write_demo_pair
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    return write_demo_pair(tmp_path_factory.mktemp("demo"))
+
+
+def test_match_then_evaluate(demo, tmp_path, capsys):
+    src, tgt = demo
+    out = tmp_path / "out.npz"
+    assert main(["match", str(src), str(tgt), "-o", str(out), "--samples", "60", "--levels", "4", "--dense"]) == 0
+    data = np.load(out)
+    assert data["source_vertices"].shape == (60,)
+    assert data["target_faces"].shape == (60,)
+    assert data["target_barycentric"].shape == (60, 3)
+    assert np.allclose(data["target_barycentric"].sum(axis=1), 1)
+    assert data["dense_target_faces"].shape == (5506,)
+    assert float(data["stress"]) >= 0
+    assert main(["evaluate", str(out), str(src), str(tgt), "--gt", "identity"]) == 0
+    printed = capsys.readouterr().out
+    assert "mean geodesic error" in printed and "under 0.05" in printed
+
+
+def test_seeds_and_mask_files(demo, tmp_path):
+    src, tgt = demo
+    mask = tmp_path / "mask.txt"
+    mask.write_text("\n".join(str(i) for i in range(30)))
+    out = tmp_path / "seeded.npz"
+    code = main(["match", str(src), str(tgt), "-o", str(out), "--samples", "30", "--levels", "3",
+                 "--seeds", "100,2000,4000:100,2000,4000", "--mask-source", str(mask)])
+    assert code == 0
+    assert np.load(out)["source_vertices"][:3].tolist() == [100, 2000, 4000]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["match", "missing.obj", "{tgt}", "-o", "x.npz"], "missing.obj"),
+        (["match", "{src}", "{tgt}", "-o", "x.npz", "--seeds", "1,2:3"], "--seeds"),
+        (["match", "{src}", "{tgt}", "-o", "x.npz", "--mask-source", "nope.txt"], "no such mask file"),
+        (["evaluate", "nope.npz", "{src}", "{tgt}"], "no such correspondence file"),
+    ],
+)
+def test_bad_arguments_end_with_one_line_and_nonzero_exit(demo, tmp_path, capsys, args, message, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    src, tgt = demo
+    code = main([a.format(src=src, tgt=tgt) for a in args])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code != 0
+    assert message in err[-1] and err[-1].startswith("gmds: error:")
