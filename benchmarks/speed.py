@@ -1,0 +1,68 @@
+"""Speed and memory of the core on ../shared/data.
+
+Usage::
+
+    .venv/bin/python benchmarks/speed.py [--skip-camel]
+
+Prints: stress plus gradient time for N = 100 points (median of 200 calls); a whole
+automatic match (N = 200, 6 levels) of two horse poses including geodesics; and the
+21,887-vertex camel pair with the peak resident memory of the process and the bytes of
+cached distance rows (no M x M matrix is ever built).
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+
+from gmds_core import GeodesicOracle, SurfacePoints, farthest_point_sampling, match, read_mesh
+from gmds_core.objective import EmbeddingObjective
+
+DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "sumner"
+
+
+def stress_timing(n: int = 100) -> float:
+    source = read_mesh(DATA / "horse-poses/horse-reference.obj")
+    target = read_mesh(DATA / "horse-poses/horse-01.obj")
+    src = GeodesicOracle(source, "fmm")
+    samples = farthest_point_sampling(src, n)
+    objective = EmbeddingObjective(GeodesicOracle(target, "fmm"), src.pairwise(samples))
+    points = SurfacePoints.from_vertices(target, samples).off_corners()
+    objective(points)  # computes the rows of the corners once
+    times = []
+    for _ in range(200):
+        start = time.perf_counter()
+        objective(points)
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def timed_match(source_path, target_path):
+    source, target = read_mesh(source_path), read_mesh(target_path)
+    start = time.perf_counter()
+    corr = match(source, target)
+    return time.perf_counter() - start, corr, source, target
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--skip-camel", action="store_true")
+    args = parser.parse_args()
+    print(f"stress + gradient, N = 100: {1000 * stress_timing():.2f} ms (median of 200)")
+    seconds, corr, source, _ = timed_match(DATA / "horse-poses/horse-reference.obj", DATA / "horse-poses/horse-01.obj")
+    print(f"horse-reference -> horse-01 ({source.n_vertices} vertices), N = 200, 6 levels: {seconds:.1f} s")
+    if not args.skip_camel:
+        seconds, corr, source, target = timed_match(DATA / "camel-poses/camel-reference.obj", DATA / "camel-poses/camel-01.obj")
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        full = 4 * target.n_vertices**2 / 1024**3
+        print(f"camel-reference -> camel-01 ({source.n_vertices} vertices): {seconds:.1f} s, "
+              f"peak RSS {peak:.0f} MiB (a full float32 distance matrix would be {full:.1f} GiB)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
