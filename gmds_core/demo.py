@@ -3,39 +3,15 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
-from .mesh import TriMesh
+from .mesh_io import write_mesh
 from .shapes import humanoid
 
 __all__ = ["DEMO_SOURCE", "DEMO_TARGET", "ensure_demo_pair", "write_demo_pair"]
 
 DEMO_SOURCE = "demo_source.obj"
 DEMO_TARGET = "demo_target.obj"
-
-
-def _write_obj(mesh: TriMesh, path: Path) -> None:
-    """Write ``v`` and ``f`` lines (1-based) to ``path`` atomically.
-
-    The text goes to a temporary file in the same folder, which then
-    replaces ``path`` in one step, so a reader never sees half a file.
-    """
-    lines = [f"# {mesh.name}: {mesh.n_vertices} vertices, {mesh.n_faces} faces\n"]
-    lines += [f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in mesh.vertices]
-    lines += [f"f {a} {b} {c}\n" for a, b, c in (mesh.faces + 1)]
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="ascii", newline="\n") as handle:
-            handle.writelines(lines)
-        os.chmod(tmp, 0o644)  # mkstemp makes the file private; this one is for sharing
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
 
 
 def write_demo_pair(folder: str | os.PathLike) -> tuple[Path, Path]:
@@ -56,8 +32,8 @@ def write_demo_pair(folder: str | os.PathLike) -> tuple[Path, Path]:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     source, target = folder / DEMO_SOURCE, folder / DEMO_TARGET
-    _write_obj(humanoid(pose=0.0), source)
-    _write_obj(humanoid(pose=1.0), target)
+    write_mesh(humanoid(pose=0.0), source)  # atomic: temporary file, then rename
+    write_mesh(humanoid(pose=1.0), target)
     return source, target
 
 

@@ -44,14 +44,16 @@ class GeodesicOracle:
     ----------
     mesh : TriMesh
     method : {"heat", "fmm"}
-        ``"heat"``: heat method (own batched implementation, Neumann/Dirichlet
-        average on open meshes). Measured: 0.85 % mean relative error on a
-        2,562-vertex sphere; about 2.5 ms a row on the 8,431-vertex horse.
-        ``"fmm"``: fast marching (potpourri3d): 1.1 % on the same sphere, slower
-        per row and one source at a time.
+        ``"fmm"``: fast marching (potpourri3d), one source at a time, about 10 ms a
+        row on the 8,431-vertex horse; 1.1 % mean relative error on a 2,562-vertex
+        sphere (tests/core/test_geodesics.py: under 2 % on the sphere, 3 % on a
+        plane and a cylinder) and rows 1-Lipschitz in the source, which the stress
+        gradient needs. ``"heat"``: own batched multi-scale heat method, 0.8 % on
+        the same sphere, about 9 ms a row on the horse; its rows are rough in the
+        source (see :class:`~gmds_core.heat_method.HeatMethodSolver`).
     """
 
-    def __init__(self, mesh: TriMesh, method: str = "heat") -> None:
+    def __init__(self, mesh: TriMesh, method: str = "fmm") -> None:
         if method not in GEODESIC_METHODS:
             raise GMDSError(
                 f"unknown geodesic method {method!r}: choose one of {', '.join(GEODESIC_METHODS)}"
@@ -181,7 +183,7 @@ class GeodesicOracle:
         return self.pairwise(np.arange(m))
 
 
-def geodesic_matrix(mesh: TriMesh, vertex_ids: IndexArray | None = None, method: str = "heat"):
+def geodesic_matrix(mesh: TriMesh, vertex_ids: IndexArray | None = None, method: str = "fmm"):
     """One-off symmetric geodesic distance matrix between vertices.
 
     Parameters

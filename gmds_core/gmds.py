@@ -104,6 +104,8 @@ class GMDSOptions:
             (0 < self.gamma < 1 and 0 < self.beta < 1, "gamma and beta must lie in (0, 1)"),
             (self.hypotheses >= 1, "hypotheses must be at least 1"),
             (self.locality >= 0, "locality must be >= 0"),
+            (not (self.optimizer == "block" and np.isinf(self.p)),
+             "the block-coordinate optimizer needs a finite p: the max does not split by point"),
         ]
         for ok, message in checks:
             if not ok:

@@ -64,8 +64,15 @@ class HeatMethodSolver:
     -----
     On meshes with a boundary the heat step averages the Neumann and Dirichlet
     solutions, as Crane et al. recommend, which keeps the distance from bending
-    towards the boundary. Measured error (tests/core/test_geodesics.py): mean 1-2 %
-    relative error on a 2,562-vertex sphere and on a plane and cylinder grid.
+    towards the boundary. The kernel of one heat step decays like exp(-d / sqrt(t))
+    and is lost in rounding error beyond about 30 sqrt(t), so larger times (16x
+    apart) supply the gradient direction in the far field.
+
+    Measured (tests/core/test_geodesics.py): 0.8 % mean relative error on a
+    2,562-vertex sphere, under 3 % on a jittered plane and a cylinder. Rows from
+    neighbouring sources are still not 1-Lipschitz in the source on the sumner
+    horse (median ratio 1.19, worst 5.7, against 1.0 for fast marching), which
+    makes the interpolated stress rough; GMDS therefore defaults to fast marching.
     """
 
     def __init__(self, mesh: TriMesh, time_factor: float = 1.0) -> None:
