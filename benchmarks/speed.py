@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import resource
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -51,10 +52,13 @@ def timed_match(source_path, target_path):
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--skip-camel", action="store_true")
+    parser.add_argument("--only-camel", action="store_true")
     args = parser.parse_args()
-    print(f"stress + gradient, N = 100: {1000 * stress_timing():.2f} ms (median of 200)")
-    seconds, corr, source, _ = timed_match(DATA / "horse-poses/horse-reference.obj", DATA / "horse-poses/horse-01.obj")
-    print(f"horse-reference -> horse-01 ({source.n_vertices} vertices), N = 200, 6 levels: {seconds:.1f} s")
+    warnings.simplefilter("ignore")  # the camel's non-manifold edges are known
+    if not args.only_camel:
+        print(f"stress + gradient, N = 100: {1000 * stress_timing():.2f} ms (median of 200)")
+        seconds, corr, source, _ = timed_match(DATA / "horse-poses/horse-reference.obj", DATA / "horse-poses/horse-01.obj")
+        print(f"horse-reference -> horse-01 ({source.n_vertices} vertices), N = 200, 6 levels: {seconds:.1f} s")
     if not args.skip_camel:
         seconds, corr, source, target = timed_match(DATA / "camel-poses/camel-reference.obj", DATA / "camel-poses/camel-01.obj")
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 
-from .errors import GMDSError
+from .errors import GMDSError, MeshWarning
 from .heat_method import HeatMethodSolver
 from .mesh import TriMesh
 from .typed import FloatArray, IndexArray
@@ -58,6 +59,13 @@ class GeodesicOracle:
             raise GMDSError(
                 f"unknown geodesic method {method!r}: choose one of {', '.join(GEODESIC_METHODS)}"
             )
+        if method == "fmm" and np.any(mesh.edge_face_counts[1] > 2):
+            warnings.warn(
+                f"{mesh.name}: fast marching cannot handle non-manifold edges; using the heat method",
+                MeshWarning,
+                stacklevel=2,
+            )
+            method = "heat"
         self.mesh = mesh
         self.method = method
         self._heat = HeatMethodSolver(mesh) if method == "heat" else None
