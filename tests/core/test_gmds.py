@@ -107,7 +107,9 @@ def test_mask_weights_drop_geodesics_through_the_hole(figure_pair):
     head = source.vertices[:, 1] > np.percentile(source.vertices[:, 1], 97)
     corr = match(source, target, source_mask=head, **FAST)
     assert not np.any(head[corr.source_vertices])
-    assert corr.weights.min() == 0.0 or corr.weights.mean() == pytest.approx(1 - 1 / len(corr.weights))
+    w = corr.weights
+    np.testing.assert_array_equal(w, w.T)
+    assert np.all(np.diag(w) == 0) and set(np.unique(w)) <= {0.0, 1.0}
 
 
 def test_dense_map_covers_every_source_vertex(figure_pair):
