@@ -26,20 +26,34 @@ from gmds_core.objective import EmbeddingObjective
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "sumner"
 
 
-def stress_timing(n: int = 100) -> float:
+def stress_timing(n: int = 100) -> tuple[float, float]:
+    """Median seconds of one stress + gradient evaluation, steady and after every point moved.
+
+    Inside the optimizer most points stay in their triangle from one evaluation to the
+    next (measured on the horse: 3-13 % of the points change triangle, median), and the
+    corner distances of the others are kept; the second figure has every point on a new
+    triangle at every call (rows cached), the worst case.
+    """
     source = read_mesh(DATA / "horse-poses/horse-reference.obj")
     target = read_mesh(DATA / "horse-poses/horse-01.obj")
     src = GeodesicOracle(source, "fmm")
     samples = farthest_point_sampling(src, n)
     objective = EmbeddingObjective(GeodesicOracle(target, "fmm"), src.pairwise(samples))
     points = SurfacePoints.from_vertices(target, samples).off_corners()
-    objective(points)  # computes the rows of the corners once
-    times = []
-    for _ in range(200):
-        start = time.perf_counter()
-        objective(points)
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
+    across = target.face_adjacency[0][points.faces]  # (n, 3) faces across the edges
+    moved = SurfacePoints(np.max(across, axis=1), np.full((n, 3), 1 / 3))
+    objective(points), objective(moved)  # rows of every corner computed once
+
+    def median_time(configurations):
+        times = []
+        for k in range(200):
+            pts = configurations[k % len(configurations)]
+            start = time.perf_counter()
+            objective(pts)
+            times.append(time.perf_counter() - start)
+        return float(np.median(times))
+
+    return median_time([points]), median_time([points, moved])
 
 
 def timed_match(source_path, target_path):
@@ -56,7 +70,9 @@ def main() -> int:
     args = parser.parse_args()
     warnings.simplefilter("ignore")  # the camel's non-manifold edges are known
     if not args.only_camel:
-        print(f"stress + gradient, N = 100: {1000 * stress_timing():.2f} ms (median of 200)")
+        steady, moved = stress_timing()
+        print(f"stress + gradient, N = 100: {1000 * steady:.2f} ms steady, {1000 * moved:.2f} ms with every "
+              "point on a new triangle (medians of 200)")
         seconds, corr, source, _ = timed_match(DATA / "horse-poses/horse-reference.obj", DATA / "horse-poses/horse-01.obj")
         print(f"horse-reference -> horse-01 ({source.n_vertices} vertices), N = 200, 6 levels: {seconds:.1f} s")
     if not args.skip_camel:

@@ -17,13 +17,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .geodesics import GeodesicOracle
 from .mesh import TriMesh
 from .surface_points import SurfacePoints
-from .typed import BoolArray, FloatArray
+from .typed import BoolArray, FloatArray, IndexArray
 
 __all__ = [
+    "CornerBlockCache",
     "PairDistances",
     "corner_spread",
     "pair_distances",
@@ -63,12 +65,6 @@ def corner_spread(mesh: TriMesh, points: SurfacePoints) -> tuple[FloatArray, Flo
     return spread, grad
 
 
-def _shares_vertex(mesh: TriMesh, a: SurfacePoints, b: SurfacePoints) -> BoolArray:
-    fa = mesh.faces[a.faces]
-    fb = mesh.faces[b.faces]
-    return np.any(fa[:, None, :, None] == fb[None, :, None, :], axis=(2, 3))
-
-
 @dataclass(frozen=True)
 class PairDistances:
     """Interpolated distances between two point sets and what their gradients need.
@@ -106,24 +102,18 @@ class PairDistances:
         (Na, 3) float
             Vectors in the plane of each point's triangle.
         """
-        d = np.maximum(self.distances, _EPS)
-        far_w = np.where(self.near, 0.0, weights / (2.0 * d))
-        du = np.einsum("iaj,ij->ia", self.d_sq_du, far_w)
-        grads = mesh.barycentric_gradients[points_a.faces]  # (Na, 3 corners, 3 xyz)
-        g = np.einsum("ia,iax->ix", du, grads)
-        if self.near.any():
-            near_w = np.where(self.near, weights / d, 0.0)
-            g_near = np.einsum("ij,ijx->ix", near_w, self.chord)
-            n = mesh.face_normals[points_a.faces]
-            g_near -= np.sum(g_near * n, axis=1, keepdims=True) * n
-            g += g_near
-        return g
+        return _gradient(
+            self.distances, self.d_sq_du, self.near, self.chord, np.ascontiguousarray(weights, np.float64),
+            mesh.barycentric_gradients[points_a.faces], mesh.face_normals[points_a.faces],
+        )
 
 
 def pair_distances(
     oracle: GeodesicOracle,
     points_a: SurfacePoints,
     points_b: SurfacePoints | None = None,
+    *,
+    cache: CornerBlockCache | None = None,
 ) -> PairDistances:
     """Interpolated geodesic distances between two sets of surface points.
 
@@ -135,6 +125,9 @@ def pair_distances(
         Na points.
     points_b : SurfacePoints, optional
         Nb points; defaults to ``points_a`` (then the diagonal is zero).
+    cache : CornerBlockCache, optional
+        Keeps the corner distances of the last call (one set only), so that only the
+        points that changed triangle since then are read from the rows again.
 
     Returns
     -------
@@ -143,39 +136,136 @@ def pair_distances(
     mesh = oracle.mesh
     same = points_b is None
     points_b = points_a if same else points_b
-    corners_a = mesh.faces[points_a.faces].ravel()
-    corners_b = mesh.faces[points_b.faces].ravel()
-    slots_a = oracle.slots(corners_a)
-    slots_b = slots_a if same else oracle.slots(corners_b)
-    store = oracle.store  # taken after slots(): computing rows may reallocate it
-    x_ab = store[slots_a][:, corners_b].astype(np.float64) ** 2  # rows of a's corners
+    corners_a = mesh.faces[points_a.faces]
+    corners_b = mesh.faces[points_b.faces]
     if same:
-        sq = 0.5 * (x_ab + x_ab.T)
+        sq = (cache or CornerBlockCache())(oracle, corners_a)
     else:
-        x_ba = store[slots_b][:, corners_a].astype(np.float64) ** 2
-        sq = 0.5 * (x_ab + x_ba.T)
-    na, nb = len(points_a), len(points_b)
-    sq = sq.reshape(na, 3, nb, 3)
-    u, w = points_a.bary, points_b.bary
-    t = np.einsum("iajb,jb->iaj", sq, w)  # (Na, 3, Nb)
-    c_a, grad_c_a = corner_spread(mesh, points_a)
-    c_b = c_a if same else corner_spread(mesh, points_b)[0]
-    d_sq = np.einsum("ia,iaj->ij", u, t) - c_a[:, None] - c_b[None, :]
-    d_sq_du = t - grad_c_a[:, :, None]
-
-    near = _shares_vertex(mesh, points_a, points_b)
-    chord = np.zeros((na, nb, 3))
-    if near.any():
-        pa = points_a.to_cartesian(mesh)
-        pb = pa if same else points_b.to_cartesian(mesh)
-        ii, jj = np.nonzero(near)
-        chord[ii, jj] = pa[ii] - pb[jj]
-        d_sq[ii, jj] = np.sum(chord[ii, jj] ** 2, axis=1)
-    distances = np.sqrt(np.maximum(d_sq, 0.0))
-    if same:
-        np.fill_diagonal(distances, 0.0)
-        np.fill_diagonal(near, True)
+        slots_a, slots_b = oracle.slots(corners_a), oracle.slots(corners_b)
+        store = oracle.store  # taken after slots(): computing rows may reallocate it
+        sq = 0.5 * (_corner_block(store, slots_a, corners_b) + _corner_block(store, slots_b, corners_a).T)
+    spread_a, grad_spread_a = corner_spread(mesh, points_a)
+    spread_b = spread_a if same else corner_spread(mesh, points_b)[0]
+    pos_a = points_a.to_cartesian(mesh)
+    pos_b = pos_a if same else points_b.to_cartesian(mesh)
+    distances, d_sq_du, near, chord = _interpolate(
+        sq, corners_a, points_a.bary, spread_a, grad_spread_a, pos_a,
+        corners_b, points_b.bary, spread_b, pos_b, same,
+    )
     return PairDistances(distances, d_sq_du, near, chord)
+
+
+class CornerBlockCache:
+    """Symmetrized squared distances between the corners of one set of points, kept between calls.
+
+    Reading the (3N, 3N) block from the rows is memory-bound; between two steps of an
+    optimization most points stay in their triangle, and only the rows and columns of
+    the others are read again.
+    """
+
+    def __init__(self) -> None:
+        self._corners = np.empty(0, np.int64)
+        self._block = np.empty((0, 0))
+
+    def __call__(self, oracle: GeodesicOracle, corners: IndexArray) -> FloatArray:
+        """(3N, 3N) block for the (N, 3) corner vertex ids."""
+        flat = np.ascontiguousarray(corners, dtype=np.int64).ravel()
+        slots = oracle.slots(flat)
+        store = oracle.store  # taken after slots(): computing rows may reallocate it
+        if flat.shape != self._corners.shape:
+            self._block = np.empty((flat.size, flat.size))
+            changed = np.arange(flat.size)
+        else:
+            changed = np.flatnonzero(flat != self._corners)
+        _update_block(self._block, store, slots, flat, changed)
+        self._corners = flat
+        return self._block
+
+
+@njit(cache=True)
+def _corner_block(store, slots, corners):
+    """Squared distances from the corners with rows ``slots`` to the vertices ``corners``.
+
+    Rows are walked one at a time, so each row's columns are read while it is in cache.
+    """
+    flat_slots = slots.ravel()
+    flat_corners = corners.ravel()
+    block = np.empty((flat_slots.size, flat_corners.size))
+    for r in range(flat_slots.size):
+        row = store[flat_slots[r]]
+        for c in range(flat_corners.size):
+            x = float(row[flat_corners[c]])
+            block[r, c] = x * x
+    return block
+
+
+@njit(cache=True)
+def _update_block(block, store, slots, corners, changed):
+    for c in changed:
+        row = store[slots[c]]
+        for r in range(corners.size):
+            x = float(row[corners[r]])
+            y = float(store[slots[r], corners[c]])
+            block[c, r] = block[r, c] = 0.5 * (x * x + y * y)
+
+
+@njit(cache=True)
+def _interpolate(sq, corners_a, u, spread_a, grad_spread_a, pos_a, corners_b, w, spread_b, pos_b, same):
+    na, nb = len(u), len(w)
+    distances = np.zeros((na, nb))
+    d_sq_du = np.zeros((na, 3, nb))
+    near = np.zeros((na, nb), np.bool_)
+    chord = np.zeros((na, nb, 3))
+    t = np.empty(3)
+    for i in range(na):
+        for j in range(nb):
+            if same and i == j:
+                near[i, j] = True
+                continue
+            shares = False
+            for a in range(3):
+                acc = 0.0
+                for b in range(3):
+                    shares = shares or corners_a[i, a] == corners_b[j, b]
+                    acc += sq[3 * i + a, 3 * j + b] * w[j, b]
+                t[a] = acc
+                d_sq_du[i, a, j] = acc - grad_spread_a[i, a]
+            if shares:
+                near[i, j] = True
+                d_sq = 0.0
+                for k in range(3):
+                    chord[i, j, k] = pos_a[i, k] - pos_b[j, k]
+                    d_sq += chord[i, j, k] ** 2
+            else:
+                d_sq = u[i, 0] * t[0] + u[i, 1] * t[1] + u[i, 2] * t[2] - spread_a[i] - spread_b[j]
+            distances[i, j] = np.sqrt(max(d_sq, 0.0))
+    return distances, d_sq_du, near, chord
+
+
+@njit(cache=True)
+def _gradient(distances, d_sq_du, near, chord, weights, bary_grads, normals):
+    na, nb = distances.shape
+    g = np.zeros((na, 3))
+    du = np.empty(3)
+    for i in range(na):
+        du[:] = 0.0
+        g_near = np.zeros(3)
+        for j in range(nb):
+            if weights[i, j] == 0.0:
+                continue
+            d = max(distances[i, j], _EPS)
+            if near[i, j]:
+                for k in range(3):
+                    g_near[k] += weights[i, j] / d * chord[i, j, k]
+            else:
+                c = weights[i, j] / (2.0 * d)
+                for a in range(3):
+                    du[a] += c * d_sq_du[i, a, j]
+        normal_part = g_near[0] * normals[i, 0] + g_near[1] * normals[i, 1] + g_near[2] * normals[i, 2]
+        for k in range(3):
+            g[i, k] = (du[0] * bary_grads[i, 0, k] + du[1] * bary_grads[i, 1, k] + du[2] * bary_grads[i, 2, k]
+                       + g_near[k] - normal_part * normals[i, k])
+    return g
 
 
 def vertex_point_distances(

@@ -8,13 +8,14 @@ from collections.abc import Callable
 import numpy as np
 
 from .errors import GMDSError, MeshWarning
+from .fast_marching import FastMarchingSolver
 from .heat_method import HeatMethodSolver
 from .mesh import TriMesh
 from .typed import FloatArray, IndexArray
 
 __all__ = ["GEODESIC_METHODS", "GeodesicOracle", "geodesic_matrix"]
 
-GEODESIC_METHODS = ("heat", "fmm")
+GEODESIC_METHODS = ("fmm", "heat", "pp3d")
 
 #: bytes a full (M, M) float32 matrix may take before ``full_matrix`` refuses
 FULL_MATRIX_LIMIT = 2 * 1024**3
@@ -44,14 +45,17 @@ class GeodesicOracle:
     Parameters
     ----------
     mesh : TriMesh
-    method : {"heat", "fmm"}
-        ``"fmm"``: fast marching (potpourri3d), one source at a time, about 10 ms a
-        row on the 8,431-vertex horse; 1.1 % mean relative error on a 2,562-vertex
-        sphere (tests/core/test_geodesics.py: under 2 % on the sphere, 3 % on a
-        plane and a cylinder) and rows 1-Lipschitz in the source, which the stress
-        gradient needs. ``"heat"``: own batched multi-scale heat method, 0.8 % on
-        the same sphere, about 9 ms a row on the horse; its rows are rough in the
-        source (see :class:`~gmds_core.heat_method.HeatMethodSolver`).
+    method : {"fmm", "heat", "pp3d"}
+        ``"fmm"``: own fast marching (:mod:`~gmds_core.fast_marching`, compiled,
+        sources of a batch in parallel): about 1.5 ms a row on the 8,431-vertex
+        horse with two threads; mean relative error 0.26 % on a 2,562-vertex sphere,
+        0.06 % on a jittered plane, 0.02 % on a cylinder (tests/core/test_geodesics.py);
+        handles non-manifold edges. ``"heat"``: own batched multi-scale heat method,
+        0.9 % / 1.6 % / 1.6 % on the same shapes, about 9 ms a row on the horse; its
+        rows are rough in the source (see :class:`~gmds_core.heat_method.HeatMethodSolver`),
+        which slows the optimization. ``"pp3d"``: potpourri3d's fast marching, 1.2 % /
+        1.9 % / 1.3 %, about 10 ms a row; it refuses non-manifold meshes, for which
+        the heat method is used with a warning.
     """
 
     def __init__(self, mesh: TriMesh, method: str = "fmm") -> None:
@@ -59,17 +63,22 @@ class GeodesicOracle:
             raise GMDSError(
                 f"unknown geodesic method {method!r}: choose one of {', '.join(GEODESIC_METHODS)}"
             )
-        if method == "fmm" and np.any(mesh.edge_face_counts[1] > 2):
+        if method == "pp3d" and np.any(mesh.edge_face_counts[1] > 2):
             warnings.warn(
-                f"{mesh.name}: fast marching cannot handle non-manifold edges; using the heat method",
+                f"{mesh.name}: potpourri3d cannot handle non-manifold edges; using the heat method "
+                "(the default 'fmm' handles them)",
                 MeshWarning,
                 stacklevel=2,
             )
             method = "heat"
         self.mesh = mesh
         self.method = method
-        self._heat = HeatMethodSolver(mesh) if method == "heat" else None
-        self._compute = self._heat.distances if self._heat else _fast_marching(mesh)
+        if method == "fmm":
+            self._compute = FastMarchingSolver(mesh).distances
+        elif method == "heat":
+            self._compute = HeatMethodSolver(mesh).distances
+        else:
+            self._compute = _fast_marching(mesh)
         m = mesh.n_vertices
         self._slot = -np.ones(m, dtype=np.int64)
         self._store = np.empty((min(64, m), m), dtype=np.float32)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .distance_interpolation import pair_distances
+from .distance_interpolation import CornerBlockCache, pair_distances
 from .geodesics import GeodesicOracle
 from .stress import stress_and_derivative
 from .surface_points import SurfacePoints
@@ -71,10 +71,11 @@ class EmbeddingObjective:
         self.p = float(p)
         mean = float(self.source_distances.sum() / max(n * (n - 1), 1))
         self.smoothing = 0.01 * mean if smoothing is None else float(smoothing)
+        self._corner_cache = CornerBlockCache()
 
     def __call__(self, points: SurfacePoints, gradient: bool = True) -> Evaluation:
         """Evaluate the stress (and its gradient) at ``points``."""
-        pairs = pair_distances(self.oracle, points)
+        pairs = pair_distances(self.oracle, points, cache=self._corner_cache)
         value, derivative, distortion = stress_and_derivative(
             self.source_distances, pairs.distances, self.weights, self.p, self.smoothing
         )

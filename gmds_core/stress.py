@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .typed import FloatArray
 
@@ -58,14 +59,28 @@ def stress_and_derivative(
         z = 0.5 * float(expo.sum())
         objective = worst + s * np.log(z)
         return objective, -np.sign(r) * expo / z, worst
-    if p == 1:
-        s = max(smoothing, 1e-12)
-        root = np.sqrt(r * r + s * s)
-        mag = root - s
-        dmag = r / root
-    else:
-        mag = np.abs(r) ** p
-        dmag = p * np.abs(r) ** (p - 1) * np.sign(r)
-    objective = 0.5 * float(np.sum(weights * mag)) / total
-    derivative = -weights * dmag / total
+    objective, derivative = _finite_p(source_distances, target_distances, weights, float(p), smoothing, total)
     return objective, derivative, objective ** (1.0 / p)
+
+
+@njit(cache=True)
+def _finite_p(source_distances, target_distances, weights, p, smoothing, total):
+    n, m = source_distances.shape
+    derivative = np.empty((n, m))
+    s = max(smoothing, 1e-12)
+    acc = 0.0
+    for i in range(n):
+        for j in range(m):
+            w = weights[i, j]
+            r = source_distances[i, j] - target_distances[i, j]
+            if p == 2.0:
+                mag, dmag = r * r, 2.0 * r
+            elif p == 1.0:
+                root = np.sqrt(r * r + s * s)
+                mag, dmag = root - s, r / root
+            else:
+                mag = abs(r) ** p
+                dmag = p * abs(r) ** (p - 1.0) * np.sign(r)
+            acc += w * mag
+            derivative[i, j] = -w * dmag / total
+    return 0.5 * acc / total, derivative

@@ -15,7 +15,8 @@ def _relative_error(computed, exact):
     return float(np.mean(np.abs(computed[far] - exact[far]) / exact[far]))
 
 
-@pytest.mark.parametrize(("method", "bound"), [("heat", 0.02), ("fmm", 0.02)])
+# measured: fmm 0.26 %, heat 0.91 %, pp3d 1.15 %
+@pytest.mark.parametrize(("method", "bound"), [("fmm", 0.004), ("heat", 0.015), ("pp3d", 0.02)])
 def test_sphere_matches_great_circle(sphere, method, bound):
     oracle = GeodesicOracle(sphere, method)
     sources = np.arange(0, sphere.n_vertices, 211)
@@ -23,7 +24,8 @@ def test_sphere_matches_great_circle(sphere, method, bound):
     assert _relative_error(oracle.rows(sources), exact) < bound
 
 
-@pytest.mark.parametrize(("method", "bound"), [("heat", 0.03), ("fmm", 0.03)])
+# measured: fmm 0.06 %, heat 1.55 %, pp3d 1.93 %
+@pytest.mark.parametrize(("method", "bound"), [("fmm", 0.002), ("heat", 0.025), ("pp3d", 0.03)])
 def test_plane_matches_euclidean(plane, method, bound):
     oracle = GeodesicOracle(plane, method)
     sources = np.array([0, 820, 1599])
@@ -31,7 +33,8 @@ def test_plane_matches_euclidean(plane, method, bound):
     assert _relative_error(oracle.rows(sources), exact) < bound
 
 
-@pytest.mark.parametrize(("method", "bound"), [("heat", 0.03), ("fmm", 0.03)])
+# measured: fmm 0.02 %, heat 1.57 %, pp3d 1.33 %
+@pytest.mark.parametrize(("method", "bound"), [("fmm", 0.001), ("heat", 0.025), ("pp3d", 0.02)])
 def test_cylinder_matches_unrolled_distance(cylinder, method, bound):
     oracle = GeodesicOracle(cylinder, method)
     sources = np.array([5, 1000, 2000])
@@ -55,10 +58,45 @@ def test_pairwise_is_symmetric_with_zero_diagonal(sphere):
     assert np.all(np.diag(d) == 0)
 
 
-def test_distance_to_set_is_min_of_rows(sphere):
-    oracle = GeodesicOracle(sphere, "heat")
+@pytest.mark.parametrize("method", ["heat", "fmm"])
+def test_distance_to_set_is_min_of_rows(sphere, method):
+    oracle = GeodesicOracle(sphere, method)
     ids = np.array([3, 700, 1500])
     np.testing.assert_allclose(oracle.distance_to_set(ids), oracle.rows(ids).min(axis=0), atol=1e-6)
+
+
+def _plane_with_fin():
+    """The square [0, 1] x [-1, 1] with a unit fin standing on its line y = 0: edges of 3 faces."""
+    from gmds_core.mesh import TriMesh
+    from gmds_core.shapes import plane_grid
+
+    base = plane_grid(11, 21, width=1.0, height=2.0)
+    base_xyz = base.vertices - [0.0, 1.0, 0.0]
+    fin = plane_grid(11, 11)
+    fin_xyz = fin.vertices[:, [0, 2, 1]]  # into the plane y = 0, z up
+    ids = np.arange(fin.n_vertices) + base.n_vertices - 11
+    ids[:11] = 10 * 11 + np.arange(11)  # the fin's foot is the base's middle row
+    keep = np.arange(11, fin.n_vertices)
+    vertices = np.vstack([base_xyz, fin_xyz[keep]])
+    return TriMesh(vertices, np.vstack([base.faces, ids[fin.faces]]), name="fin")
+
+
+def test_fast_marching_handles_non_manifold_edges():
+    mesh = _plane_with_fin()
+    assert np.any(mesh.edge_face_counts[1] == 3)
+    oracle = GeodesicOracle(mesh, "fmm")
+    tip = mesh.n_vertices - 6  # x = 0.5 at the top of the fin
+    on_base = 15 * 11 + 5  # x = 0.5, y = 0.5
+    np.testing.assert_allclose(mesh.vertices[[tip, on_base]], [[0.5, 0.0, 1.0], [0.5, 0.5, 0.0]], atol=1e-12)
+    assert oracle.rows([tip])[0, on_base] == pytest.approx(1.5, rel=2e-3)
+
+
+def test_potpourri3d_falls_back_to_heat_on_non_manifold_edges():
+    from gmds_core.errors import MeshWarning
+
+    with pytest.warns(MeshWarning, match="non-manifold"):
+        oracle = GeodesicOracle(_plane_with_fin(), "pp3d")
+    assert oracle.method == "heat"
 
 
 def test_full_matrix_for_small_meshes(sphere):
