@@ -45,8 +45,15 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="docs/accuracy.md")
     parser.add_argument("--only", nargs="*", default=["cat", "horse", "faces", "extra"])
+    parser.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a GMDSOptions field, e.g. --option locality=3")
     args = parser.parse_args(argv)
-    options = GMDSOptions()
+    overrides = {}
+    for item in args.option:
+        name, _, value = item.partition("=")
+        default = getattr(GMDSOptions(), name)
+        overrides[name] = value.lower() in ("1", "true", "yes") if isinstance(default, bool) else type(default)(value)
+    options = GMDSOptions(**overrides)
     rows = []
     for group, src_path, tgt_path, gt, sym_path in pairs(args.only):
         source, target = read_mesh(src_path), read_mesh(tgt_path)
@@ -58,7 +65,7 @@ def main(argv=None) -> int:
         report = evaluate_map(GeodesicOracle(target, options.geodesics), corr.target_points, truth, symmetry)
         row = (group, src_path.stem, tgt_path.stem, report, seconds)
         rows.append(row)
-        print(f"{group:28s} {tgt_path.stem:18s} error {report.mean:.4f} mirror {report.mirror_mean:.4f} "
+        print(f"{group:28s} {src_path.stem:22s} {tgt_path.stem:18s} error {report.mean:.4f} mirror {report.mirror_mean:.4f} "
               f"flipped {report.flipped} reported {report.best_mean:.4f} ({seconds:.1f} s)", flush=True)
     write_table(rows, Path(args.out), " ".join(sys.argv))
     return 0
@@ -68,7 +75,8 @@ def write_table(rows, out: Path, command: str) -> None:
     lines = [
         "# Accuracy on ../shared/data",
         "",
-        f"Command: `{command}` (defaults: N = 200 samples, 6 levels, p = 2, CG, fast-marching geodesics, no seeds).",
+        f"Command: `{command}` (defaults unless overridden: N = 200 samples, 6 levels, p = 2, CG, fast-marching "
+        "geodesics, no seeds, fully automatic).",
         "",
         "Error: mean geodesic distance on the target between the image of each sample and its true image,",
         "divided by the square root of the target's area. *Reported* counts a whole-shape left/right flip",

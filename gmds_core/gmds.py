@@ -19,6 +19,7 @@ from .initialization import coarse_assignments, distance_quantiles, interpolate_
 from .mesh import TriMesh
 from .objective import EmbeddingObjective
 from .optimize import OPTIMIZERS, minimize
+from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
 from .sampling import farthest_point_sampling, level_sizes
 from .surface_points import SurfacePoints
@@ -46,13 +47,19 @@ class GMDSOptions:
         Iterations per level.
     tolerance : float
         Relative stress decrease below which a level stops.
-    geodesics : {"heat", "fmm"}
+    geodesics : {"fmm", "heat", "pp3d"}
     coarse_points : int
         Points of the coarsest level when no seeds are given.
     target_candidates : int
         Farthest-point candidates on the target searched by the automatic start.
     hypotheses : int
-        Best coarse assignments refined over two levels before one is kept.
+        Best coarse assignments refined over ``probe_levels`` levels before one is kept.
+    probe_levels : int
+        Levels each hypothesis is refined over; the least distorted is kept.
+    prefer_orientation : bool
+        Keep an orientation-preserving hypothesis over a mirrored one (see
+        :mod:`~gmds_core.orientation`); needs consistently oriented faces on both meshes.
+        Turn it off to match a shape to its mirror image.
     neighbours : int
         Size of the neighbourhood in eq. (6).
     locality : float
@@ -61,7 +68,8 @@ class GMDSOptions:
         alike, which fixes the global layout; fine levels trust short geodesics
         more, which are the most accurately computed and the most nearly
         preserved by real deformations (the error floor on the sumner cat falls
-        from 0.037 with q = 0 to 0.019 with q = 3).
+        from 0.037 with q = 0 to 0.019 with q = 3; on the automatic match of the cat
+        poses 3 to 5 lowers the mean error from 0.044 to 0.040 on cat-04).
     mask_criterion : {"full", "boundary"}
         How a source mask becomes pair weights: compare geodesics on the cropped and
         the full surface, or (when only the cropped one is trusted) the boundary test.
@@ -82,9 +90,11 @@ class GMDSOptions:
     geodesics: str = "fmm"
     coarse_points: int = 8
     target_candidates: int = 64
-    hypotheses: int = 4
+    hypotheses: int = 8
+    probe_levels: int = 3
+    prefer_orientation: bool = True
     neighbours: int = 10
-    locality: float = 3.0
+    locality: float = 5.0
     mask_criterion: str = "full"
     dense: bool = False
     seed: int = 0
@@ -103,6 +113,7 @@ class GMDSOptions:
             (self.mask_criterion in MASK_CRITERIA, f"mask_criterion must be one of {', '.join(MASK_CRITERIA)}"),
             (0 < self.gamma < 1 and 0 < self.beta < 1, "gamma and beta must lie in (0, 1)"),
             (self.hypotheses >= 1, "hypotheses must be at least 1"),
+            (self.probe_levels >= 1, "probe_levels must be at least 1"),
             (self.locality >= 0, "locality must be >= 0"),
             (not (self.optimizer == "block" and np.isinf(self.p)),
              "the block-coordinate optimizer needs a finite p: the max does not split by point"),
@@ -332,13 +343,21 @@ def iter_match(
     yield IterationReport("initialization", 1, n_levels, n_points=coarse,
                           message=f"{len(starts)} coarse hypotheses")
     best: list[LevelRecord] | None = None
-    probe_levels = 1 if (len(starts) == 1 or n_levels == 1) else 2
+    best_rank = (True, np.inf)
+    probe_levels = 1 if len(starts) == 1 else min(options.probe_levels, n_levels)
     for start in starts:
         trial = [(yield from optimize_level(1, start, sizes[0], "initialization"))]
-        if probe_levels == 2:
-            trial.append((yield from optimize_level(2, extend(trial[0], sizes[1]), sizes[1], "initialization")))
-        if best is None or trial[-1].distortion < best[-1].distortion:
-            best = trial
+        for level in range(2, probe_levels + 1):
+            size = sizes[level - 1]
+            trial.append((yield from optimize_level(level, extend(trial[-1], size), size, "initialization")))
+        last = trial[-1]
+        mirrored = options.prefer_orientation and orientation_agreement(
+            problem.source, last.source_vertices, d_source[: len(last.source_vertices), : len(last.source_vertices)],
+            target, last.final,
+        ) < 0
+        rank = (mirrored, last.distortion)
+        if best is None or rank < best_rank:
+            best, best_rank = trial, rank
     records = best
     for level in range(len(records) + 1, n_levels + 1):
         size = sizes[level - 1]
