@@ -147,12 +147,14 @@ def test_bad_options_are_refused():
 
 @needs_data
 @pytest.mark.slow
-def test_real_horse_pose_within_bar():
+def test_real_horse_pose_within_bar_and_not_mirrored():
     from gmds_core import read_mesh
 
+    # horse-01 came out as its mirror image before the orientation check
     source = read_mesh(DATA / "sumner/horse-poses/horse-reference.obj")
-    target = read_mesh(DATA / "sumner/horse-poses/horse-03.obj")
+    target = read_mesh(DATA / "sumner/horse-poses/horse-01.obj")
     corr = match(source, target, n_samples=100, levels=5)
     sym = np.loadtxt(DATA / "sumner/symmetry/horse.sym", dtype=np.int64)
     report = evaluate_map(GeodesicOracle(target, "fmm"), corr.target_points, corr.source_vertices, sym)
-    assert report.best_mean < 0.06
+    assert not report.flipped
+    assert report.mean < 0.05
