@@ -1,0 +1,1 @@
+"""The interactive desktop viewer of gmds (PySide6 + pyvistaqt)."""

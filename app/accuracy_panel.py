@@ -1,0 +1,44 @@
+"""Accuracy against ground truth: the cumulative error curve and its summary."""
+
+from __future__ import annotations
+
+from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
+
+from .analysis import ERROR_CURVE_MAX, error_curve
+from .document import Document
+from .line_plot import LinePlot
+
+__all__ = ["AccuracyPanel"]
+
+
+class AccuracyPanel(QWidget):
+    """Share of points with geodesic error below t, for t in [0, 0.25] (Kim et al. 2011)."""
+
+    def __init__(self, document: Document, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._doc = document
+        self.plot = LinePlot("error curve", "geodesic error / sqrt(area)", "share of points")
+        self.plot.x_range = (0.0, ERROR_CURVE_MAX)
+        self.plot.y_range = (0.0, 1.0)
+        self.plot.colour.setRgb(255, 170, 60)
+        self.summary = QLabel("no ground truth")
+        self.summary.setWordWrap(True)
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.summary)
+        layout.addWidget(self.plot, 1)
+        document.result_changed.connect(self.refresh)
+        document.truth_changed.connect(self.refresh)
+
+    def refresh(self) -> None:
+        """Show the current result's errors, if there is a ground truth."""
+        analysis, spec = self._doc.analysis, self._doc.truth_spec
+        if spec is None:
+            self.summary.setText("no ground truth (Solve > Ground truth)")
+            self.plot.clear()
+        elif analysis is None or analysis.errors is None:
+            self.summary.setText(f"ground truth: {spec}; run the solver to see the errors")
+            self.plot.clear()
+        else:
+            report = analysis.error_report
+            self.summary.setText(f"ground truth: {spec}\n" + "\n".join(report.lines()))
+            self.plot.set_data(*error_curve(analysis.errors))

@@ -1,0 +1,138 @@
+"""What the correspondence views show, computed off the GUI thread from a result.
+
+Pure numerics on gmds_core values (no Qt): Voronoi patches on both surfaces, the dense
+map, per-point distortion and, with ground truth, per-point geodesic error.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from dataclasses import dataclass
+
+import numpy as np
+
+from gmds_core import Correspondence, ErrorReport, GeodesicOracle, IterationReport, SurfacePoints, evaluate_map
+from gmds_core.dense_map import dense_map
+from gmds_core.distance_interpolation import pair_distances, vertex_point_distances
+
+__all__ = ["Analysis", "ERROR_CURVE_MAX", "analyse", "error_curve", "per_point_distortion"]
+
+#: the error curve runs over thresholds t in [0, ERROR_CURVE_MAX] (units of sqrt(target area))
+ERROR_CURVE_MAX = 0.25
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Derived views of one correspondence of N samples.
+
+    Attributes
+    ----------
+    source_labels : (M_s,) int
+        Index (0..N-1) of the geodesically nearest sample of every source vertex.
+    target_labels : (M_t,) int
+        Index of the geodesically nearest embedded point of every target vertex.
+    dense : SurfacePoints
+        Image of every source vertex on the target (M_s points).
+    distortion : (N,) float
+        Per-point RMS residual ``|d_S - d_Q|`` over the point's weighted pairs, divided by
+        the square root of the target's area.
+    errors : (N,) float or None
+        Geodesic error of each point against ground truth / sqrt(target area).
+    error_report : ErrorReport or None
+    """
+
+    source_labels: np.ndarray
+    target_labels: np.ndarray
+    dense: SurfacePoints
+    distortion: np.ndarray
+    errors: np.ndarray | None = None
+    error_report: ErrorReport | None = None
+
+
+def per_point_distortion(source_distances: np.ndarray, target_distances: np.ndarray,
+                         weights: np.ndarray) -> np.ndarray:
+    """RMS pair residual of each point.
+
+    Parameters
+    ----------
+    source_distances, target_distances, weights : (N, N) float
+
+    Returns
+    -------
+    (N,) float
+        ``sqrt(sum_j w_ij r_ij^2 / sum_j w_ij)`` with ``r = d_S - d_Q``; NaN for a point with no weight.
+    """
+    w = np.array(weights, dtype=np.float64)
+    np.fill_diagonal(w, 0.0)
+    total = w.sum(axis=1)
+    sq = (w * (source_distances - target_distances) ** 2).sum(axis=1)
+    return np.sqrt(np.divide(sq, total, out=np.full(len(w), np.nan), where=total > 0))
+
+
+def error_curve(errors: np.ndarray, n: int = 101) -> tuple[np.ndarray, np.ndarray]:
+    """Cumulative error curve: share of points with error below t.
+
+    Parameters
+    ----------
+    errors : (N,) float
+    n : int
+        Number of thresholds.
+
+    Returns
+    -------
+    thresholds, shares : (n,) float
+        ``thresholds`` spans [0, ERROR_CURVE_MAX].
+    """
+    t = np.linspace(0.0, ERROR_CURVE_MAX, n)
+    errors = np.sort(np.asarray(errors, dtype=np.float64))
+    return t, np.searchsorted(errors, t, side="right") / max(len(errors), 1)
+
+
+def analyse(
+    corr: Correspondence,
+    source_oracle: GeodesicOracle,
+    target_oracle: GeodesicOracle,
+    truth: np.ndarray | None = None,
+    neighbours: int = 10,
+) -> Generator[IterationReport, None, Analysis]:
+    """Compute the :class:`Analysis` of a correspondence, yielding between stages.
+
+    Parameters
+    ----------
+    corr : Correspondence
+    source_oracle, target_oracle : GeodesicOracle
+        Oracles of the source and target meshes (their caches are reused and grown).
+    truth : (M_s,) int, optional
+        True target vertex of every source vertex.
+    neighbours : int
+        Neighbourhood of eq. (6) when the dense map has to be computed here.
+
+    Yields
+    ------
+    IterationReport
+        ``stage="analysis"`` with a message; closing the generator cancels.
+    """
+    samples = np.asarray(corr.source_vertices, dtype=np.int64)
+    points = corr.target_points
+    n = len(samples)
+    yield IterationReport("analysis", n_points=n, message=f"source geodesics from {n} samples")
+    source_rows = source_oracle.rows(samples)  # (N, M_s)
+    source_labels = np.argmin(source_rows, axis=0)
+    yield IterationReport("analysis", n_points=n, message="target patches around the embedded points")
+    target_labels = np.argmin(vertex_point_distances(target_oracle, points), axis=0)
+    yield IterationReport("analysis", n_points=n, message="per-point distortion")
+    d_s = source_rows[:, samples]
+    d_s = 0.5 * (d_s + d_s.T)
+    d_q = pair_distances(target_oracle, points).distances
+    weights = corr.weights if np.shape(corr.weights) == (n, n) else np.ones((n, n))
+    distortion = per_point_distortion(d_s, d_q, weights) / np.sqrt(target_oracle.mesh.area)
+    dense = corr.dense
+    if dense is None:
+        yield IterationReport("analysis", n_points=n, message="dense map of every source vertex")
+        dense = dense_map(source_rows, target_oracle, points, neighbours=neighbours)
+    errors = report = None
+    if truth is not None:
+        yield IterationReport("analysis", n_points=n, message="geodesic error against ground truth")
+        report = evaluate_map(target_oracle, points, np.asarray(truth)[samples])
+        errors = report.errors
+    return Analysis(source_labels, target_labels, dense, distortion, errors, report)

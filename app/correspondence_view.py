@@ -1,0 +1,193 @@
+"""Surface colours of both views: plain, Voronoi patches, dense map, distortion, error; hover marks.
+
+Patches (Fig. 4): every vertex takes the colour of its geodesically nearest sample (source)
+or embedded point (target), one colour per point on both surfaces. The dense view carries
+coordinate colours from the target to the source through the dense map. The masked region
+is tinted on the source whatever the mode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PySide6.QtCore import QObject, Signal
+from scipy.spatial import cKDTree
+
+from .document import Document
+from .mesh_view import MeshView
+from .palette import HOVER_RGB, MASK_RGB, SURFACE_RGB, coordinate_colours, distinct_colours, scalar_colours
+
+__all__ = ["COLOUR_MODES", "CorrespondenceView", "tinted"]
+
+#: colour modes and their menu names
+COLOUR_MODES = {
+    "shape": "Shape",
+    "patches": "Correspondence patches",
+    "dense": "Dense map (colours carried target -> source)",
+    "distortion": "Per-point distortion",
+    "error": "Error against ground truth",
+}
+
+#: how strongly the mask tint covers the surface colour
+MASK_ALPHA = 0.7
+
+
+def tinted(rgb: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
+    """(M, 3) uint8: colours with the masked vertices tinted red."""
+    out = np.array(rgb, dtype=np.uint8)
+    if mask is not None and mask.any():
+        out[mask] = np.round((1 - MASK_ALPHA) * out[mask] + MASK_ALPHA * MASK_RGB).astype(np.uint8)
+    return out
+
+
+class CorrespondenceView(QObject):
+    """Keeps the surface colours of both views in step with the document and the colour mode.
+
+    Parameters
+    ----------
+    document : Document
+    views : dict of str -> MeshView
+
+    Signals
+    -------
+    message(str)
+        Status text: why a mode shows nothing yet, or what the hovered point maps to.
+    """
+
+    message = Signal(str)
+
+    def __init__(self, document: Document, views: dict[str, MeshView]) -> None:
+        super().__init__()
+        self._doc, self._views = document, views
+        self.mode = "shape"
+        self._base: dict[str, np.ndarray | None] = dict.fromkeys(views)
+        self._dense_positions: np.ndarray | None = None
+        self._dense_tree: cKDTree | None = None
+        document.mesh_changed.connect(lambda _role: self.refresh())
+        document.result_changed.connect(self.refresh)
+        document.mask_changed.connect(self._on_mask_changed)
+
+    def set_mode(self, mode: str) -> None:
+        """Switch the colour mode (see :data:`COLOUR_MODES`)."""
+        if mode not in COLOUR_MODES:
+            raise ValueError(f"unknown colour mode {mode!r}")
+        self.mode = mode
+        self.refresh()
+
+    # -------------------------------------------------------------- colours
+    def _plain(self, role: str) -> np.ndarray:
+        return np.tile(SURFACE_RGB, (self._doc.mesh(role).n_vertices, 1))
+
+    def _mode_colours(self) -> tuple[dict[str, np.ndarray], str]:
+        """Base colours of both roles for the current mode, and a legend line."""
+        doc = self._doc
+        plain = {role: self._plain(role) for role in self._views}
+        analysis, result = doc.analysis, doc.result
+        if self.mode == "shape":
+            return plain, ""
+        if result is None:
+            self.message.emit(f"{COLOUR_MODES[self.mode]}: run the solver first (F5)")
+            return plain, ""
+        if analysis is None:
+            self.message.emit(f"{COLOUR_MODES[self.mode]}: computing patches and dense map...")
+            return plain, ""
+        n = len(result.source_vertices)
+        src_lab, tgt_lab = analysis.source_labels, analysis.target_labels
+        if self.mode == "patches":
+            palette = distinct_colours(n)
+            return {"source": palette[src_lab], "target": palette[tgt_lab]}, f"{n} patches"
+        if self.mode == "dense":
+            target = doc.mesh("target")
+            target_rgb = coordinate_colours(target.vertices)
+            dense = analysis.dense
+            corner_rgb = target_rgb[target.faces[dense.faces]].astype(np.float64)  # (M_s, 3, 3)
+            carried = np.einsum("mi,mij->mj", dense.bary, corner_rgb)
+            return {"source": np.round(carried).astype(np.uint8), "target": target_rgb}, \
+                "target coordinates carried to the source"
+        if self.mode == "distortion":
+            rgb, lo, hi = scalar_colours(analysis.distortion, cmap="viridis")
+            return {"source": rgb[src_lab], "target": rgb[tgt_lab]}, \
+                f"per-point distortion / sqrt(area): {lo:.3g} (dark) .. {hi:.3g} (yellow)"
+        if analysis.errors is None:
+            self.message.emit("error view: choose a ground truth (Solve > Ground truth)")
+            return plain, ""
+        hi = max(float(np.quantile(analysis.errors, 0.95)), 1e-3)
+        rgb, lo, hi = scalar_colours(analysis.errors, 0.0, hi, cmap="inferno")
+        mean = analysis.error_report.mean
+        return {"source": rgb[src_lab], "target": rgb[tgt_lab]}, \
+            f"geodesic error / sqrt(area): 0 (dark) .. {hi:.3g} (bright); mean {mean:.4f}"
+
+    def refresh(self) -> None:
+        """Recompute and apply both views' colours."""
+        if any(self._doc.mesh(role) is None for role in self._views):
+            for role, view in self._views.items():
+                if self._doc.mesh(role) is not None:
+                    self._base[role] = self._plain(role)
+                    view.set_colours(self._shown(role))
+            return
+        base, legend = self._mode_colours()
+        self._base = base
+        self._dense_positions = self._dense_tree = None
+        for role, view in self._views.items():
+            view.set_text("legend", legend if role == "target" else "", "lower_left", 9)
+            view.set_colours(self._shown(role))
+
+    def _shown(self, role: str) -> np.ndarray:
+        base = self._base[role]
+        return tinted(base, self._doc.mask) if role == "source" else base
+
+    def _on_mask_changed(self, ids) -> None:
+        base, mask = self._base.get("source"), self._doc.mask
+        view = self._views["source"]
+        if base is None or mask is None or len(base) != len(mask):
+            return
+        if ids is None:
+            view.set_colours(self._shown("source"))
+            return
+        ids = np.asarray(ids)
+        view.set_colours(tinted(base[ids], mask[ids]), ids)  # only the dab's vertices change
+
+    # ---------------------------------------------------------------- hover
+    def image_of(self, role: str, vertex: int) -> np.ndarray | None:
+        """Where a vertex of one surface goes on the other.
+
+        Parameters
+        ----------
+        role : {"source", "target"}
+        vertex : int
+
+        Returns
+        -------
+        (3,) float or None
+            On the target, the dense image of a source vertex; on the source, the vertex whose
+            dense image is nearest to the target vertex. None without an analysed result.
+        """
+        analysis = self._doc.analysis
+        if analysis is None:
+            return None
+        source, target = self._doc.mesh("source"), self._doc.mesh("target")
+        if self._dense_positions is None:
+            self._dense_positions = analysis.dense.to_cartesian(target)
+            self._dense_tree = cKDTree(self._dense_positions)
+        if role == "source":
+            return self._dense_positions[vertex]
+        _, nearest = self._dense_tree.query(target.vertices[vertex])
+        return source.vertices[int(nearest)]
+
+    def mark(self, role: str, vertex: int) -> None:
+        """Mark a vertex of one view and its image on the other (vertex -1 clears)."""
+        other = "target" if role == "source" else "source"
+        image = None if vertex < 0 else self.image_of(role, vertex)
+        if image is None:
+            for view in self._views.values():
+                if view.has_overlay("hover"):
+                    view.remove_overlay("hover")
+            return
+        here = self._doc.mesh(role).vertices[vertex]
+        self._views[role].set_overlay("hover", here[None], HOVER_RGB, size=18)
+        self._views[other].set_overlay("hover", image[None], HOVER_RGB, size=18)
+        self.message.emit(f"{role} vertex {vertex} -> {other} point "
+                          f"({image[0]:.3f}, {image[1]:.3f}, {image[2]:.3f})")
+
+    def on_hovered(self, role: str, vertex: int, position) -> None:
+        """Mark the hovered vertex's image."""
+        self.mark(role, vertex)

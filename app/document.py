@@ -1,0 +1,288 @@
+"""The viewer's model: meshes, seeds, mask, parameters, result; views observe its signals.
+
+State is private; ``set_*`` methods validate, store, then emit a signal saying what changed,
+and views pull the new value. It holds gmds_core values, never VTK actors.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PySide6.QtCore import QObject, Signal
+
+from gmds_core import Correspondence, GMDSError, GMDSOptions, GMDSProblem, IterationReport, TriMesh
+
+from .analysis import Analysis
+from .seeds import SeedPairs
+
+__all__ = ["ROLES", "Document", "read_truth"]
+
+ROLES = ("source", "target")
+
+
+def read_truth(spec: str, source: TriMesh, target: TriMesh) -> np.ndarray:
+    """Ground truth: the true target vertex of every source vertex.
+
+    Parameters
+    ----------
+    spec : str
+        ``"identity"`` (same vertex order) or a text file whose line i is the 0-based
+        target vertex of source vertex i.
+
+    Returns
+    -------
+    (M_s,) int
+
+    Raises
+    ------
+    GMDSError
+        Unreadable file, wrong line count, or ids outside the target.
+    """
+    if spec == "identity":
+        if source.n_vertices > target.n_vertices:
+            raise GMDSError(
+                f"identity ground truth needs as many target vertices as source vertices "
+                f"({target.n_vertices} < {source.n_vertices})"
+            )
+        return np.arange(source.n_vertices)
+    path = Path(spec)
+    if not path.is_file():
+        raise GMDSError(f"{path}: no such ground-truth file")
+    try:
+        truth = np.loadtxt(path, dtype=np.int64, ndmin=1)
+    except ValueError:
+        raise GMDSError(f"{path}: a ground-truth file holds one 0-based target vertex id a line") from None
+    if len(truth) != source.n_vertices:
+        raise GMDSError(f"{path}: {len(truth)} lines but the source has {source.n_vertices} vertices")
+    if truth.min() < 0 or truth.max() >= target.n_vertices:
+        raise GMDSError(f"{path}: ids must lie in 0..{target.n_vertices - 1} (the target's vertices)")
+    return truth
+
+
+class Document(QObject):
+    """Everything the user works on.
+
+    Signals
+    -------
+    mesh_changed(str)
+        Role whose mesh was replaced (seeds, mask, result are cleared as they refer to it).
+    seeds_changed()
+        Seed pairs, the pending source seed or the selected pair changed.
+    mask_changed(object)
+        Changed vertex ids ((k,) int) or None when the whole mask changed.
+    options_changed()
+    result_changed()
+        The correspondence (and its analysis) changed or was cleared.
+    live_changed()
+        A new progress report of a running solve.
+    truth_changed()
+    """
+
+    mesh_changed = Signal(str)
+    seeds_changed = Signal()
+    mask_changed = Signal(object)
+    options_changed = Signal()
+    result_changed = Signal()
+    live_changed = Signal()
+    truth_changed = Signal()
+
+    def __init__(self, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._meshes: dict[str, TriMesh | None] = dict.fromkeys(ROLES)
+        self._paths: dict[str, Path | None] = dict.fromkeys(ROLES)
+        self._seeds = SeedPairs()
+        self._pending_source: int | None = None
+        self._selected: int | None = None
+        self._mask: np.ndarray | None = None
+        self._options = GMDSOptions()
+        self._result: Correspondence | None = None
+        self._analysis: Analysis | None = None
+        self._result_partial = False
+        self._live: IterationReport | None = None
+        self._truth: np.ndarray | None = None
+        self._truth_spec: str | None = None
+
+    # ---------------------------------------------------------------- meshes
+    def mesh(self, role: str) -> TriMesh | None:
+        """The mesh of ``"source"`` or ``"target"``."""
+        return self._meshes[role]
+
+    def path(self, role: str) -> Path | None:
+        """File the mesh of a role was read from."""
+        return self._paths[role]
+
+    def set_mesh(self, role: str, mesh: TriMesh, path: str | Path | None = None) -> None:
+        """Replace a mesh; seeds, the result and (for the source) the mask are void afterwards."""
+        self._meshes[role] = mesh
+        self._paths[role] = Path(path).resolve() if path else None
+        self._seeds, self._pending_source, self._selected = SeedPairs(), None, None
+        if role == "source":
+            self._mask = np.zeros(mesh.n_vertices, dtype=bool)
+        self._clear_result()
+        self._truth, self._truth_spec = None, None
+        self.mesh_changed.emit(role)
+        self.seeds_changed.emit()
+        if role == "source":
+            self.mask_changed.emit(None)
+        self._guess_truth()
+        self.result_changed.emit()
+
+    def _guess_truth(self) -> None:
+        source, target = self._meshes["source"], self._meshes["target"]
+        if source is not None and target is not None and np.array_equal(source.faces, target.faces):
+            self.set_truth("identity")  # one face list: poses of one mesh, so vertex i is vertex i
+        else:
+            self.truth_changed.emit()
+
+    # ------------------------------------------------------------------ seeds
+    @property
+    def seeds(self) -> SeedPairs:
+        """The committed seed pairs."""
+        return self._seeds
+
+    @property
+    def pending_source(self) -> int | None:
+        """A source vertex clicked and waiting for its target, or None."""
+        return self._pending_source
+
+    @property
+    def selected_seed(self) -> int | None:
+        """Index of the selected seed pair, or None."""
+        return self._selected
+
+    def set_seeds(self, seeds: SeedPairs) -> None:
+        """Replace all seed pairs (undo commands call this)."""
+        for role in ROLES:
+            mesh = self._meshes[role]
+            ids = seeds.of_role(role)
+            if len(ids) and (mesh is None or ids.min() < 0 or ids.max() >= mesh.n_vertices):
+                raise GMDSError(f"a {role} seed lies outside the {role} mesh")
+        self._seeds = seeds
+        if self._selected is not None and self._selected >= len(seeds):
+            self._selected = None
+        self.seeds_changed.emit()
+
+    def set_pending_source(self, vertex: int | None) -> None:
+        """Remember (or forget) a source click that waits for its target click."""
+        self._pending_source = None if vertex is None else int(vertex)
+        self.seeds_changed.emit()
+
+    def select_seed(self, index: int | None) -> None:
+        """Select a seed pair (or none)."""
+        self._selected = index
+        self.seeds_changed.emit()
+
+    # ------------------------------------------------------------------- mask
+    @property
+    def mask(self) -> np.ndarray | None:
+        """(M_s,) bool, read-only view: True on the excluded (lip) region."""
+        if self._mask is None:
+            return None
+        view = self._mask.view()
+        view.setflags(write=False)
+        return view
+
+    def set_mask(self, mask: np.ndarray) -> None:
+        """Replace the whole mask."""
+        source = self._meshes["source"]
+        mask = np.asarray(mask, dtype=bool)
+        if source is None or mask.shape != (source.n_vertices,):
+            raise GMDSError(f"the mask has {mask.size} entries but the source has "
+                            f"{0 if source is None else source.n_vertices} vertices")
+        self._mask = mask.copy()
+        self.mask_changed.emit(None)
+
+    def paint_mask(self, vertex_ids: np.ndarray, value: bool) -> np.ndarray:
+        """Set the mask on some vertices (a brush dab); returns the ids that changed."""
+        ids = np.asarray(vertex_ids, dtype=np.int64)
+        changed = ids[self._mask[ids] != value]
+        if len(changed):
+            self._mask[changed] = value
+            self.mask_changed.emit(changed)
+        return changed
+
+    # ---------------------------------------------------------------- options
+    @property
+    def options(self) -> GMDSOptions:
+        """Parameters of the next run."""
+        return self._options
+
+    def set_options(self, options: GMDSOptions) -> None:
+        """Replace the parameters."""
+        self._options = options
+        self.options_changed.emit()
+
+    # ----------------------------------------------------------------- result
+    @property
+    def result(self) -> Correspondence | None:
+        """The last correspondence, or None."""
+        return self._result
+
+    @property
+    def analysis(self) -> Analysis | None:
+        """Patches, dense map, distortion and error of the result (None while computing)."""
+        return self._analysis
+
+    @property
+    def result_partial(self) -> bool:
+        """Whether the result is the last state of a cancelled run."""
+        return self._result_partial
+
+    @property
+    def live(self) -> IterationReport | None:
+        """The latest report of a running solve."""
+        return self._live
+
+    def set_result(self, corr: Correspondence | None, analysis: Analysis | None = None,
+                   partial: bool = False) -> None:
+        """Store a correspondence (and its analysis when known)."""
+        self._result, self._analysis, self._result_partial = corr, analysis, partial
+        self._live = None
+        self.result_changed.emit()
+
+    def set_analysis(self, corr: Correspondence, analysis: Analysis) -> None:
+        """Attach an analysis, if it still belongs to the current result."""
+        if corr is self._result:
+            self._analysis = analysis
+            self.result_changed.emit()
+
+    def set_live(self, report: IterationReport | None) -> None:
+        """Show a progress report of a running solve."""
+        self._live = report
+        self.live_changed.emit()
+
+    def _clear_result(self) -> None:
+        self._result, self._analysis, self._live, self._result_partial = None, None, None, False
+
+    # ----------------------------------------------------------------- truth
+    @property
+    def truth(self) -> np.ndarray | None:
+        """(M_s,) int: the true target vertex of every source vertex, or None."""
+        return self._truth
+
+    @property
+    def truth_spec(self) -> str | None:
+        """``"identity"``, a file path, or None."""
+        return self._truth_spec
+
+    def set_truth(self, spec: str | None) -> None:
+        """Use ground truth (``"identity"`` or a file), or none."""
+        if spec is None:
+            self._truth, self._truth_spec = None, None
+        else:
+            source, target = self._meshes["source"], self._meshes["target"]
+            if source is None or target is None:
+                raise GMDSError("open both meshes before choosing a ground truth")
+            self._truth, self._truth_spec = read_truth(spec, source, target), spec
+        self.truth_changed.emit()
+
+    # ---------------------------------------------------------------- problem
+    def problem(self) -> GMDSProblem:
+        """An immutable snapshot of what to match (validated by the core)."""
+        source, target = self._meshes["source"], self._meshes["target"]
+        if source is None or target is None:
+            raise GMDSError("open a source and a target mesh first (File > Open)")
+        seeds = (self._seeds.source, self._seeds.target) if len(self._seeds) else (None, None)
+        mask = self._mask.copy() if self._mask is not None and self._mask.any() else None
+        return GMDSProblem(source, target, mask, *seeds)

@@ -1,0 +1,331 @@
+"""One 3D view of one mesh (source or target): surface colours, overlays, picking.
+
+The surface actor is added once per mesh; colours change in place (``set_colours``), and
+overlays of a fixed size move in place, so strokes and live updates never re-add actors.
+Left-button events are taken from VTK while a tool is active (``capture_left``) and turned
+into surface picks: a cell picker with a static cell locator, then the nearest corner of the
+picked triangle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+from PySide6.QtCore import QEvent, QObject, QPoint, Qt, Signal
+from PySide6.QtWidgets import QVBoxLayout, QWidget
+from pyvistaqt import QtInteractor
+from scipy.spatial import cKDTree
+from vtkmodules.vtkCommonDataModel import vtkStaticCellLocator
+from vtkmodules.vtkRenderingCore import vtkCellPicker
+
+from gmds_core import TriMesh
+
+from .palette import BACKGROUND
+from .polydata import cross_segments, mesh_polydata
+
+__all__ = ["MeshView", "Overlay"]
+
+
+class Overlay:
+    """A set of markers drawn over the surface in one style.
+
+    Parameters
+    ----------
+    style : {"spheres", "crosses"}
+        Screen-sized spheres, or three-axis line crosses of ``size`` world units.
+    size : float
+        Sphere diameter in pixels, or cross half-length in world units.
+    """
+
+    def __init__(self, style: str, size: float) -> None:
+        self.style = style
+        self.size = size
+        self.poly: pv.PolyData | None = None
+        self.count = -1
+
+
+class MeshView(QWidget):
+    """A QtInteractor showing one mesh with colours and overlays.
+
+    Parameters
+    ----------
+    role : {"source", "target"}
+
+    Signals
+    -------
+    pressed(str, int, object)
+        Role, vertex and (3,) position of a left press on the surface (tool mode only).
+    dragged(str, int, object)
+        The same while the left button moves over the surface (tool mode only).
+    released(str)
+        Left button released (tool mode only).
+    hovered(str, int, object)
+        Vertex (-1 off the surface) and position under a moving mouse with no button down.
+    """
+
+    pressed = Signal(str, int, object)
+    dragged = Signal(str, int, object)
+    released = Signal(str)
+    hovered = Signal(str, int, object)
+
+    def __init__(self, role: str, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.role = role
+        self.plotter = QtInteractor(self, auto_update=False)
+        self.plotter.set_background(BACKGROUND)
+        self.plotter.enable_anti_aliasing("fxaa")
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.plotter.interactor)
+        self.capture_left = False
+        self.hover_enabled = True
+        self.mesh: TriMesh | None = None
+        self.poly: pv.PolyData | None = None
+        self._rgb: np.ndarray | None = None
+        self._surface = None
+        self._tree: cKDTree | None = None
+        self._picker = vtkCellPicker()
+        self._picker.SetTolerance(0.0)
+        self._picker.PickFromListOn()
+        self._locator = vtkStaticCellLocator()
+        self._left_down = False
+        self._last_hover = -2
+        self._overlays: dict[str, Overlay] = {}
+        self._title = ""
+        self.plotter.interactor.installEventFilter(self)
+
+    # ---------------------------------------------------------------- mesh
+    @property
+    def scale(self) -> float:
+        """Length of the mesh's bounding-box diagonal (1 without a mesh)."""
+        if self.mesh is None:
+            return 1.0
+        v = self.mesh.vertices
+        return float(np.linalg.norm(v.max(axis=0) - v.min(axis=0))) or 1.0
+
+    def set_mesh(self, mesh: TriMesh | None, title: str = "") -> None:
+        """Show a new mesh (or none); overlays are removed."""
+        for name in list(self._overlays):
+            self.remove_overlay(name)
+        self.plotter.remove_actor("surface", render=False)
+        self.mesh, self.poly, self._rgb, self._surface, self._tree = mesh, None, None, None, None
+        self._title = title
+        if mesh is not None:
+            self.poly = mesh_polydata(mesh)
+            self._surface = self.plotter.add_mesh(
+                self.poly, scalars="rgb", rgb=True, name="surface", show_scalar_bar=False,
+                reset_camera=False, render=False, specular=0.15, specular_power=20,
+            )
+            self._rgb = self.poly.point_data["rgb"]  # a view on the VTK array: writes go straight in
+            self._tree = cKDTree(mesh.vertices)
+            self._locator.SetDataSet(self.poly)
+            self._locator.BuildLocator()
+            self._picker.InitializePickList()
+            self._picker.AddPickList(self._surface)
+            self._picker.AddLocator(self._locator)
+            self.plotter.reset_camera(render=False)
+        self.set_text("title", title, "upper_left", 11)
+        self.render()
+
+    def set_colours(self, rgb: np.ndarray, ids: np.ndarray | None = None) -> None:
+        """Recolour the surface in place.
+
+        Parameters
+        ----------
+        rgb : (M, 3) uint8, or (k, 3) with ``ids``
+        ids : (k,) int, optional
+            Only these vertices change.
+        """
+        if self._rgb is None:
+            return
+        if ids is None:
+            self._rgb[:] = rgb
+        else:
+            self._rgb[ids] = rgb
+        self.poly.GetPointData().GetArray("rgb").Modified()
+        self.render()
+
+    def colours(self) -> np.ndarray:
+        """(M, 3) uint8: a copy of the current surface colours."""
+        return np.array(self._rgb) if self._rgb is not None else np.zeros((0, 3), np.uint8)
+
+    def render(self) -> None:
+        """Redraw now."""
+        self.plotter.render()
+
+    # ------------------------------------------------------------- overlays
+    def set_overlay(self, name: str, positions: np.ndarray, colours, style: str = "spheres",
+                    size: float = 12.0, labels: list[str] | None = None, render: bool = True) -> None:
+        """Draw (or move) a set of markers.
+
+        Parameters
+        ----------
+        name : str
+            Overlays of the same name replace each other; same count and style move in place.
+        positions : (n, 3) float
+        colours : (3,) float in [0, 1] for all, or (n, 3) uint8 per marker
+        style : {"spheres", "crosses"}
+        size : float
+            Pixels for spheres; for crosses a fraction of the mesh diagonal.
+        labels : list of str, optional
+            Text drawn beside each marker (seed numbers).
+        """
+        positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+        if len(positions) == 0:
+            self.remove_overlay(name, render=render)
+            return
+        per_point = np.ndim(colours) == 2
+        overlay = self._overlays.get(name)
+        in_place = (overlay is not None and overlay.style == style and overlay.count == len(positions)
+                    and overlay.poly is not None and labels is None)
+        if in_place:
+            if style == "spheres":
+                overlay.poly.points = positions
+            else:
+                overlay.poly.points = cross_segments(positions, size * self.scale).points
+            if per_point:
+                overlay.poly.point_data["rgb"] = np.repeat(colours, 6 if style == "crosses" else 1, axis=0)
+        else:
+            overlay = Overlay(style, size)
+            if style == "spheres":
+                poly = pv.PolyData(positions)
+                kwargs = dict(style="points", point_size=size, render_points_as_spheres=True)
+            else:
+                poly = cross_segments(positions, size * self.scale)
+                kwargs = dict(line_width=4, lighting=False)
+            if per_point:
+                poly.point_data["rgb"] = np.repeat(colours, 6 if style == "crosses" else 1, axis=0)
+                kwargs.update(scalars="rgb", rgb=True, show_scalar_bar=False)
+            else:
+                kwargs.update(color=colours)
+            self.plotter.add_mesh(poly, name=name, reset_camera=False, render=False, pickable=False, **kwargs)
+            overlay.poly, overlay.count = poly, len(positions)
+            self._overlays[name] = overlay
+            self.plotter.remove_actor(name + "_labels", render=False)
+            if labels is not None:
+                lifted = positions + 0.01 * self.scale
+                self.plotter.add_point_labels(
+                    lifted, labels, name=name + "_labels", font_size=14, bold=True, text_color="white",
+                    shape_color="black", shape_opacity=0.55, show_points=False, always_visible=True,
+                    reset_camera=False, render=False,
+                )
+        if render:
+            self.render()
+
+    def remove_overlay(self, name: str, render: bool = True) -> None:
+        """Remove an overlay (no error if absent)."""
+        self._overlays.pop(name, None)
+        self.plotter.remove_actor(name, render=False)
+        self.plotter.remove_actor(name + "_labels", render=False)
+        if render:
+            self.render()
+
+    def has_overlay(self, name: str) -> bool:
+        """Whether an overlay of that name is shown."""
+        return name in self._overlays
+
+    def overlay_positions(self, name: str) -> np.ndarray:
+        """(n, 3) float: marker centres of an overlay (empty if absent)."""
+        overlay = self._overlays.get(name)
+        if overlay is None or overlay.poly is None:
+            return np.zeros((0, 3))
+        points = np.asarray(overlay.poly.points)
+        return points.reshape(-1, 6, 3).mean(axis=1) if overlay.style == "crosses" else points
+
+    def set_text(self, name: str, text: str, position: str = "lower_left", size: int = 10) -> None:
+        """A line of text in a corner of the view (empty text removes it)."""
+        self.plotter.remove_actor(name, render=False)
+        if text:
+            self.plotter.add_text(text, position=position, font_size=size, color="white", name=name,
+                                  render=False)
+
+    # --------------------------------------------------------------- picking
+    def pick(self, x: float, y: float) -> tuple[int, np.ndarray] | None:
+        """The mesh vertex under a widget position.
+
+        Parameters
+        ----------
+        x, y : float
+            Widget coordinates in logical pixels (Qt convention, y down).
+
+        Returns
+        -------
+        (vertex, position) or None
+            Nearest corner of the picked triangle, and the exact picked point (3,).
+        """
+        if self.mesh is None:
+            return None
+        ratio = self.plotter.interactor.devicePixelRatioF()
+        height = self.plotter.interactor.height()
+        ok = self._picker.Pick(x * ratio, (height - y - 1) * ratio, 0.0, self.plotter.renderer)
+        cell = self._picker.GetCellId()
+        if not ok or cell < 0:
+            return None
+        position = np.array(self._picker.GetPickPosition())
+        corners = self.mesh.faces[cell]
+        nearest = corners[np.argmin(np.linalg.norm(self.mesh.vertices[corners] - position, axis=1))]
+        return int(nearest), position
+
+    def vertices_within(self, position: np.ndarray, radius: float) -> np.ndarray:
+        """(k,) int: vertices within ``radius`` (world units) of a point."""
+        if self._tree is None:
+            return np.zeros(0, dtype=np.int64)
+        return np.asarray(self._tree.query_ball_point(position, radius), dtype=np.int64)
+
+    def display_position(self, world: np.ndarray) -> QPoint:
+        """Widget position (logical pixels) where a world point is drawn."""
+        renderer = self.plotter.renderer
+        renderer.SetWorldPoint(*np.asarray(world, dtype=float), 1.0)
+        renderer.WorldToDisplay()
+        dx, dy, _ = renderer.GetDisplayPoint()
+        ratio = self.plotter.interactor.devicePixelRatioF()
+        height = self.plotter.interactor.height()
+        return QPoint(round(dx / ratio), round(height - 1 - dy / ratio))
+
+    def screenshot(self) -> np.ndarray:
+        """(H, W, 3) uint8 image of the view as drawn now."""
+        self.plotter.render()
+        return np.asarray(self.plotter.screenshot(return_img=True))
+
+    def close_plotter(self) -> None:
+        """Release the VTK render window (call when the window closes)."""
+        self.plotter.interactor.removeEventFilter(self)
+        self.plotter.close()
+
+    # ----------------------------------------------------------------- events
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 (Qt API)
+        """Turn left-button events into picks while a tool is active; report hovering."""
+        kind = event.type()
+        if kind in (QEvent.Type.KeyPress, QEvent.Type.KeyRelease):
+            # keys that no menu shortcut took: keep them from VTK, whose defaults ('q', 'e')
+            # would close the render window
+            return True
+        if kind == QEvent.Type.MouseButtonPress and event.button() == Qt.MouseButton.LeftButton:
+            if not self.capture_left:
+                return False
+            self._left_down = True
+            hit = self.pick(event.position().x(), event.position().y())
+            if hit is not None:
+                self.pressed.emit(self.role, hit[0], hit[1])
+            return True
+        if kind == QEvent.Type.MouseMove:
+            x, y = event.position().x(), event.position().y()
+            if self._left_down and self.capture_left:
+                hit = self.pick(x, y)
+                if hit is not None:
+                    self.dragged.emit(self.role, hit[0], hit[1])
+                return True
+            if event.buttons() == Qt.MouseButton.NoButton and self.hover_enabled:
+                hit = self.pick(x, y)
+                vertex = -1 if hit is None else hit[0]
+                if vertex != self._last_hover:
+                    self._last_hover = vertex
+                    self.hovered.emit(self.role, vertex, None if hit is None else hit[1])
+            return False
+        if kind == QEvent.Type.MouseButtonRelease and event.button() == Qt.MouseButton.LeftButton:
+            if not (self.capture_left and self._left_down):
+                return False
+            self._left_down = False
+            self.released.emit(self.role)
+            return True
+        return False

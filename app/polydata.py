@@ -1,0 +1,73 @@
+"""Pure converters from gmds_core values to pyvista data sets for display."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+
+from gmds_core import TriMesh
+
+__all__ = ["cross_segments", "mesh_polydata", "vertex_normals"]
+
+
+def vertex_normals(mesh: TriMesh) -> np.ndarray:
+    """Area-weighted unit vertex normals.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+
+    Returns
+    -------
+    (M, 3) float32
+    """
+    normals = np.zeros((mesh.n_vertices, 3))
+    raw = mesh.face_normals_raw  # length = twice the area: area weighting for free
+    for corner in range(3):
+        np.add.at(normals, mesh.faces[:, corner], raw)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    return np.divide(normals, length, out=np.zeros_like(normals), where=length > 0).astype(np.float32)
+
+
+def mesh_polydata(mesh: TriMesh) -> pv.PolyData:
+    """The mesh as PolyData with vertex order and face order kept, normals and an ``rgb`` array.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+
+    Returns
+    -------
+    pyvista.PolyData
+        Point ``i`` is vertex ``i`` and cell ``f`` is face ``f`` (pickers rely on this);
+        point arrays ``Normals`` (M, 3) float32 and ``rgb`` (M, 3) uint8.
+    """
+    cells = np.hstack([np.full((mesh.n_faces, 1), 3, dtype=np.int64), mesh.faces]).ravel()
+    poly = pv.PolyData(np.asarray(mesh.vertices, dtype=np.float64), cells)
+    poly.point_data["Normals"] = vertex_normals(mesh)
+    poly.GetPointData().SetActiveNormals("Normals")
+    poly.point_data["rgb"] = np.zeros((mesh.n_vertices, 3), dtype=np.uint8)
+    return poly
+
+
+def cross_segments(centres: np.ndarray, size: float) -> pv.PolyData:
+    """Three-axis crosses (line segments) around points, for the optimized-result style.
+
+    Parameters
+    ----------
+    centres : (n, 3) float
+    size : float
+        Half length of each arm.
+
+    Returns
+    -------
+    pyvista.PolyData
+        ``6 n`` points and ``3 n`` line cells.
+    """
+    centres = np.asarray(centres, dtype=np.float64).reshape(-1, 3)
+    n = len(centres)
+    arms = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float) * size
+    points = (centres[:, None, :] + arms[None]).reshape(-1, 3)
+    ids = np.arange(6 * n).reshape(-1, 2)
+    lines = np.hstack([np.full((len(ids), 1), 2), ids]).ravel()
+    return pv.PolyData(points, lines=lines) if n else pv.PolyData()
