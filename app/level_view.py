@@ -18,7 +18,7 @@ from .palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 __all__ = ["CROSS_SIZE", "LevelPanel"]
 
 #: half arm of the result crosses, as a share of the mesh diagonal
-CROSS_SIZE = 0.012
+CROSS_SIZE = 0.02
 
 
 class LevelPanel(QWidget):

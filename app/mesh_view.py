@@ -192,7 +192,7 @@ class MeshView(QWidget):
                 kwargs = dict(style="points", point_size=size, render_points_as_spheres=True)
             else:
                 poly = cross_segments(positions, size * self.scale)
-                kwargs = dict(line_width=4, lighting=False)
+                kwargs = dict(line_width=5, lighting=False)
             if per_point:
                 poly.point_data["rgb"] = np.repeat(colours, 6 if style == "crosses" else 1, axis=0)
                 kwargs.update(scalars="rgb", rgb=True, show_scalar_bar=False)

@@ -28,7 +28,7 @@ MASK_RGB = np.array([220, 40, 40], dtype=np.uint8)
 #: Fig. 11 styles: source samples white, initialization green, optimized result blue
 SAMPLE_RGB = (1.0, 1.0, 1.0)
 INITIAL_RGB = (0.1, 0.85, 0.2)
-RESULT_RGB = (0.15, 0.35, 1.0)
+RESULT_RGB = (0.2, 0.45, 1.0)
 HOVER_RGB = (1.0, 0.0, 1.0)
 
 

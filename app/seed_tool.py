@@ -132,7 +132,8 @@ class SeedTool(QObject):
             view.set_overlay("seeds", mesh.vertices[ids], colours, size=20, labels=labels, render=False)
             selected = self._doc.selected_seed
             if selected is not None and selected < len(ids):
-                view.set_overlay("seed_selected", mesh.vertices[ids[selected]][None], (1.0, 1.0, 1.0),
+                # the selected pair: drawn larger in its own colour
+                view.set_overlay("seed_selected", mesh.vertices[ids[selected]][None], colours[selected][None],
                                  size=30, render=False)
             else:
                 view.remove_overlay("seed_selected", render=False)
