@@ -19,6 +19,8 @@ from .seeds import SeedPairs
 __all__ = ["ROLES", "Document", "read_truth"]
 
 ROLES = ("source", "target")
+#: fewer seed pairs leave the coarsest level (made of the seeds) with too few pairs to match
+MIN_SEEDS = 3
 
 
 def read_truth(spec: str, source: TriMesh, target: TriMesh) -> np.ndarray:
@@ -283,6 +285,9 @@ class Document(QObject):
         source, target = self._meshes["source"], self._meshes["target"]
         if source is None or target is None:
             raise GMDSError("open a source and a target mesh first (File > Open)")
+        if 0 < len(self._seeds) < MIN_SEEDS:
+            raise GMDSError(f"{len(self._seeds)} seed pair(s): the coarsest level starts from the seeds alone, "
+                            f"so give at least {MIN_SEEDS} pairs (or none for the automatic start)")
         seeds = (self._seeds.source, self._seeds.target) if len(self._seeds) else (None, None)
         mask = self._mask.copy() if self._mask is not None and self._mask.any() else None
         return GMDSProblem(source, target, mask, *seeds)

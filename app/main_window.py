@@ -206,8 +206,9 @@ class MainWindow(QMainWindow):
             self.mode_group.addAction(action)
         a("link_cameras", "&Link Cameras", self.camera_link.set_linked, ["L"], checkable=True)
         a("reset_cameras", "Reset Cameras", self.camera_link.reset, ["R", "Home"])
-        a("show_levels", "Show Levels on the Views", self.level_panel.show_box.setChecked, ["V"],
-          checkable=True)
+        a("show_levels", "Show Levels on the Views", lambda checked: self.level_panel.show_box.setChecked(checked),
+          ["V"], checkable=True)
+        self.level_panel.show_box.toggled.connect(lambda checked: self.actions["show_levels"].setChecked(checked))
         a("prev_level", "Previous Level", lambda: self.level_panel.step(-1), ["PgUp", ","])
         a("next_level", "Next Level", lambda: self.level_panel.step(+1), ["PgDown", "."])
         a("shortcuts", "&Keyboard Shortcuts", self._show_shortcuts, ["F1"])

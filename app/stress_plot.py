@@ -27,8 +27,8 @@ class StressPlot(LinePlot):
 
     def add_report(self, report: IterationReport) -> None:
         """Plot one report (non-optimizer stages are ignored)."""
-        if report.stage not in ("initialization", "optimize") or report.n_points == 0:
-            return
+        if report.stage not in ("initialization", "optimize") or report.points is None:
+            return  # stage announcements carry no stress
         key = (report.stage, report.level)
         if key != self._level:
             self._level = key

@@ -1,0 +1,145 @@
+"""Running the solver in the background: live progress, levels, correspondence views, cancel, failures."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from PySide6.QtCore import QPoint
+
+from app.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
+
+from .conftest import colour_share, frontal_vertex, non_background_share, run_and_wait
+
+
+def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
+    doc = window.document
+    seen = []
+    window.runner.progress.connect(lambda reports: seen.extend(reports))
+    assert run_and_wait(qtbot, window) == "finished"
+    corr, analysis = doc.result, doc.analysis
+    assert corr is not None and analysis is not None
+    assert len(corr.source_vertices) == 30 and len(corr.levels) == 3
+    # progress came as reports with moving points; the plot holds the stress history
+    assert any(r.points is not None for r in seen)
+    assert window.progress.bar.value() == 1000
+    x, y = window.progress.plot.data
+    assert len(x) > 5 and np.all(y > 0)
+
+    # level slider: three styles, point count and stress of each level
+    panel = window.level_panel
+    assert panel.slider.maximum() == 3 and panel.level() == 3
+    for level in (1, 2, 3):
+        panel.set_level(level)
+        record = corr.levels[level - 1]
+        assert f"{len(record.source_vertices)} points" in panel.label.text()
+        assert f"stress {record.stress:.4g}" in panel.label.text()
+        assert len(window.views["source"].overlay_positions("samples")) == len(record.source_vertices)
+        assert len(window.views["target"].overlay_positions("initial")) == len(record.source_vertices)
+        assert len(window.views["target"].overlay_positions("result")) == len(record.source_vertices)
+    window.actions["prev_level"].trigger()
+    assert panel.level() == 2
+    src_img, tgt_img = (window.views[r].screenshot() for r in ("source", "target"))
+    assert colour_share(src_img, SAMPLE_RGB, tolerance=60) > 0.0005  # white samples on the source
+    assert colour_share(tgt_img, INITIAL_RGB, tolerance=150) > 0.0005  # green starts on the target
+    assert colour_share(tgt_img, RESULT_RGB, tolerance=60) > 0.0002  # blue crosses on the target
+    window.actions["show_levels"].trigger()
+    assert not window.views["target"].has_overlay("result")
+    window.actions["show_levels"].trigger()
+
+    # patches: one colour per point on both surfaces
+    window.set_colour_mode("patches")
+    n = len(corr.source_vertices)
+    for role, labels in (("source", analysis.source_labels), ("target", analysis.target_labels)):
+        colours = window.views[role].colours()
+        assert len(np.unique(colours, axis=0)) >= n - 2, role
+        assert np.unique(labels).size >= n - 2
+        image = window.views[role].screenshot()
+        assert non_background_share(image) > 0.05
+        assert len(np.unique(image.reshape(-1, 3) // 32, axis=0)) > 20  # many patch colours drawn
+    # a sample's patch has the same colour on both surfaces
+    k = 5
+    src_colour = window.views["source"].colours()[corr.source_vertices[k]]
+    tgt_vertex = corr.target_points.nearest_vertices(doc.mesh("target"))[k]
+    assert np.array_equal(window.views["target"].colours()[tgt_vertex], src_colour)
+
+    # dense view: target coordinate colours carried to the source; identity pair -> nearly equal
+    window.set_colour_mode("dense")
+    src, tgt = window.views["source"].colours().astype(int), window.views["target"].colours().astype(int)
+    assert np.median(np.abs(src - tgt).sum(axis=1)) < 60
+
+    window.set_colour_mode("distortion")
+    assert "distortion" in window.views["target"].plotter.actors["legend"].GetText(0)
+    assert np.isfinite(analysis.distortion).all()
+    worst = int(np.argmax(analysis.distortion))
+    colours = window.views["source"].colours()
+    assert colours[corr.source_vertices[worst]][0] > 200  # the most distorted patch is yellow (viridis top)
+
+    # error against the (identity) ground truth: colour map, summary and curve
+    assert doc.truth_spec == "identity" and analysis.errors is not None
+    window.set_colour_mode("error")
+    assert "mean geodesic error" in window.accuracy.summary.text()
+    t, share = window.accuracy.plot.data
+    assert t[0] == 0 and np.all(np.diff(share) >= 0) and share[-1] > 0.5
+
+    # hovering a source vertex marks its image on the target
+    view = window.views["source"]
+    vertex = frontal_vertex(window, "source", doc.mesh("source").vertices.mean(axis=0) + [0, 0.3, 0])
+    qtbot.mouseMove(view.plotter.interactor, view.display_position(doc.mesh("source").vertices[vertex]))
+    qtbot.waitUntil(lambda: window.views["target"].has_overlay("hover"), timeout=3000)
+    here = window.views["source"].overlay_positions("hover")[0]
+    hovered = int(np.argmin(np.linalg.norm(doc.mesh("source").vertices - here, axis=1)))
+    assert np.linalg.norm(here - doc.mesh("source").vertices[vertex]) < 0.05  # the vertex under the mouse
+    image = window.colours.image_of("source", hovered)
+    assert np.allclose(window.views["target"].overlay_positions("hover")[0], image)
+    assert np.linalg.norm(image - doc.mesh("target").vertices[hovered]) < 0.25  # near its true image
+    qtbot.mouseMove(view.plotter.interactor, QPoint(5, 5))  # off the surface
+    qtbot.waitUntil(lambda: not window.views["target"].has_overlay("hover"), timeout=3000)
+
+
+def test_cancel_keeps_last_state_and_rerun_after_edits(qtbot, window):
+    doc = window.document
+    window.params.set_options(replace(window.params.options(), n_samples=60, levels=4, max_iterations=400))
+    with qtbot.waitSignal(window.job_ended, timeout=60000) as blocker:
+        assert window.run()
+        qtbot.waitUntil(lambda: doc.live is not None and doc.live.points is not None, timeout=30000)
+        window.actions["cancel"].trigger()
+    assert blocker.args == ["cancelled"]
+    qtbot.waitUntil(lambda: not window.runner.busy, timeout=10000)
+    assert doc.result is not None and doc.result_partial
+    assert len(doc.result.levels) == 1
+    assert window.views["target"].has_overlay("result")  # the last points stay on the view
+    assert "cancelled" in window.progress.bar.format()
+
+    # edit seeds and parameters, run again: it just works
+    doc.set_seeds(doc.seeds.added(99, 99))
+    assert not window.run()
+    assert "at least 3" in window.last_error
+    for vertex in (500, 900):
+        doc.set_seeds(doc.seeds.added(vertex, vertex))
+    window.params.set_options(replace(window.params.options(), n_samples=25, levels=2, max_iterations=20))
+    assert run_and_wait(qtbot, window) == "finished", window.last_error
+    assert not doc.result_partial and len(doc.result.source_vertices) == 25
+    assert doc.result.source_vertices[0] == 99  # sampling starts from the seed
+
+
+def test_worker_failure_shows_a_dialog_and_the_app_keeps_working(qtbot, window):
+    doc = window.document
+    window.params.set_options(replace(window.params.options(), n_samples=5000))  # more than 1,378 vertices
+    assert run_and_wait(qtbot, window) == "failed"
+    assert window.error_box is not None and window.error_box.isVisible()
+    assert "5000 samples asked" in window.error_box.text()
+    assert doc.result is None
+    window.error_box.close()
+    # bad input stopped before the worker: a seed inside the mask
+    mask = np.zeros(doc.mesh("source").n_vertices, dtype=bool)
+    mask[:50] = True
+    doc.set_mask(mask)
+    for vertex in (3, 600, 900):
+        doc.set_seeds(doc.seeds.added(vertex, vertex))
+    assert not window.run()
+    assert "inside the mask" in window.last_error
+    doc.set_seeds(doc.seeds.removed(0).removed(0).removed(0))
+    window.params.set_options(replace(window.params.options(), n_samples=25, levels=2, max_iterations=15))
+    assert run_and_wait(qtbot, window) == "finished"
+    assert doc.result is not None and not np.isin(doc.result.source_vertices, np.arange(50)).any()
