@@ -128,7 +128,7 @@ def read_session(path: str | os.PathLike) -> Session:
     if not path.is_file():
         raise GMDSError(f"{path}: no such session file")
     try:
-        with np.load(path, allow_pickle=False) as data:
+        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as data:  # own handle: closed on errors too
             arrays = {key: data[key] for key in data.files}
     except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
         raise GMDSError(f"{path}: not a readable session file (damaged or another format: {exc})") from None
