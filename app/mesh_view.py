@@ -3,8 +3,8 @@
 The surface actor is added once per mesh; colours change in place (``set_colours``), and
 overlays of a fixed size move in place, so strokes and live updates never re-add actors.
 Left-button events are taken from VTK while a tool is active (``capture_left``) and turned
-into surface picks: a cell picker with a static cell locator, then the nearest corner of the
-picked triangle.
+into surface picks: the eye ray through the pixel against a static cell locator, then the
+nearest corner of the hit triangle.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from PySide6.QtCore import QEvent, QObject, QPoint, Qt, Signal
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 from pyvistaqt import QtInteractor
 from scipy.spatial import cKDTree
+from vtkmodules.vtkCommonCore import mutable
 from vtkmodules.vtkCommonDataModel import vtkStaticCellLocator
-from vtkmodules.vtkRenderingCore import vtkCellPicker
 
 from gmds_core import TriMesh
 
@@ -71,9 +71,10 @@ class MeshView(QWidget):
     def __init__(self, role: str, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.role = role
-        self.plotter = QtInteractor(self, auto_update=False)
+        # no multisampling: with software OpenGL (llvmpipe, as under Xvfb) 4x MSAA makes a frame of a
+        # 22k-vertex mesh take 190 ms instead of 40 ms; FXAA costs 80 ms
+        self.plotter = QtInteractor(self, auto_update=False, multi_samples=0)
         self.plotter.set_background(BACKGROUND)
-        self.plotter.enable_anti_aliasing("fxaa")
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.plotter.interactor)
@@ -84,9 +85,6 @@ class MeshView(QWidget):
         self._rgb: np.ndarray | None = None
         self._surface = None
         self._tree: cKDTree | None = None
-        self._picker = vtkCellPicker()
-        self._picker.SetTolerance(0.0)
-        self._picker.PickFromListOn()
         self._locator = vtkStaticCellLocator()
         self._left_down = False
         self._last_hover = -2
@@ -120,9 +118,6 @@ class MeshView(QWidget):
             self._tree = cKDTree(mesh.vertices)
             self._locator.SetDataSet(self.poly)
             self._locator.BuildLocator()
-            self._picker.InitializePickList()
-            self._picker.AddPickList(self._surface)
-            self._picker.AddLocator(self._locator)
             self.plotter.reset_camera(render=False)
         self.set_text("title", title, "upper_left", 11)
         self.render()
@@ -251,18 +246,27 @@ class MeshView(QWidget):
         Returns
         -------
         (vertex, position) or None
-            Nearest corner of the picked triangle, and the exact picked point (3,).
+            Nearest corner of the first triangle along the eye ray, and the hit point (3,).
+            The static cell locator answers in O(log F), about 0.1 ms on 44k faces.
         """
         if self.mesh is None:
             return None
         ratio = self.plotter.interactor.devicePixelRatioF()
         height = self.plotter.interactor.height()
-        ok = self._picker.Pick(x * ratio, (height - y - 1) * ratio, 0.0, self.plotter.renderer)
-        cell = self._picker.GetCellId()
-        if not ok or cell < 0:
+        renderer = self.plotter.renderer
+        ends = []
+        for depth in (0.0, 1.0):  # the eye ray through the pixel, from the near to the far plane
+            renderer.SetDisplayPoint(x * ratio, (height - y - 1) * ratio, depth)
+            renderer.DisplayToWorld()
+            world = renderer.GetWorldPoint()
+            ends.append([world[i] / world[3] for i in range(3)])
+        t, position, pcoords = mutable(0.0), [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
+        sub_id, cell = mutable(0), mutable(-1)
+        hit = self._locator.IntersectWithLine(ends[0], ends[1], 0.0, t, position, pcoords, sub_id, cell)
+        if not hit or int(cell) < 0:
             return None
-        position = np.array(self._picker.GetPickPosition())
-        corners = self.mesh.faces[cell]
+        position = np.array(position)
+        corners = self.mesh.faces[int(cell)]
         nearest = corners[np.argmin(np.linalg.norm(self.mesh.vertices[corners] - position, axis=1))]
         return int(nearest), position
 

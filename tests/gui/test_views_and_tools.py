@@ -145,6 +145,7 @@ def test_camera_link_moves_both_views(qtbot, window):
     before = window.views["target"].screenshot()
     src.camera.azimuth = 60
     src.render()
+    qtbot.wait(150)  # the following view is redrawn at most every FOLLOW_MS
     assert np.abs(window.views["target"].screenshot().astype(int) - before).mean() > 1  # target redrawn
     window.camera_link.set_linked(False)
     assert src.renderer.GetActiveCamera() is not tgt.renderer.GetActiveCamera()
