@@ -23,6 +23,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--levels", type=int, help="multiresolution levels")
     parser.add_argument("--colour", choices=("shape", "patches", "dense", "distortion", "error"),
                         help="colour mode to show")
+    parser.add_argument("--level", type=int, help="multiresolution level to show after the run (1 = coarsest)")
     parser.add_argument("--run", action="store_true", help="start the solver at once")
     parser.add_argument("--screenshot", metavar="PNG", help="save a screenshot when ready (after --run ends)")
     parser.add_argument("--quit-when-done", action="store_true",

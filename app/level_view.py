@@ -15,10 +15,12 @@ from .document import Document
 from .mesh_view import MeshView
 from .palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 
-__all__ = ["CROSS_SIZE", "LevelPanel"]
+__all__ = ["CROSS_SIZE", "SAMPLE_SIZE", "LevelPanel"]
 
 #: half arm of the result crosses, as a share of the mesh diagonal
-CROSS_SIZE = 0.02
+CROSS_SIZE = 0.022
+#: diameter in pixels of the sample and initialization spheres
+SAMPLE_SIZE = 15
 
 
 class LevelPanel(QWidget):
@@ -42,11 +44,13 @@ class LevelPanel(QWidget):
         self.show_box.setChecked(True)
         self.label = QLabel("no result yet")
         self.label.setWordWrap(True)
+        self.label.setMinimumHeight(4 * self.label.fontMetrics().height())
         legend = QLabel(
             "<span style='color:#fff'>&#9679; source samples</span> &nbsp; "
             "<span style='color:#1ad933'>&#9679; initialization</span> &nbsp; "
-            "<span style='color:#2659ff'>&#10010; optimized</span>"
+            "<span style='color:#4d7dff'>&#10010; optimized</span>"
         )
+        legend.setStyleSheet("background: #262a33; padding: 4px;")
         layout = QVBoxLayout(self)
         for widget in (self.show_box, self.slider, self.label, legend):
             layout.addWidget(widget)
@@ -111,9 +115,9 @@ class LevelPanel(QWidget):
             self._clear()
         else:
             src_view, tgt_view = self._views["source"], self._views["target"]
-            src_view.set_overlay("samples", source.vertices[record.source_vertices], SAMPLE_RGB, size=11,
+            src_view.set_overlay("samples", source.vertices[record.source_vertices], SAMPLE_RGB, size=SAMPLE_SIZE,
                                  render=False)
-            tgt_view.set_overlay("initial", record.initial.to_cartesian(target), INITIAL_RGB, size=11,
+            tgt_view.set_overlay("initial", record.initial.to_cartesian(target), INITIAL_RGB, size=SAMPLE_SIZE,
                                  render=False)
             tgt_view.set_overlay("result", record.final.to_cartesian(target), RESULT_RGB, style="crosses",
                                  size=CROSS_SIZE, render=False)
@@ -131,6 +135,6 @@ class LevelPanel(QWidget):
         )
         self._views["target"].remove_overlay("initial", render=False)
         self._views["source"].set_overlay("samples", source.vertices[report.source_vertices], SAMPLE_RGB,
-                                          size=11)
+                                          size=SAMPLE_SIZE)
         self._views["target"].set_overlay("result", report.points.to_cartesian(target), RESULT_RGB,
                                           style="crosses", size=CROSS_SIZE)

@@ -82,6 +82,8 @@ class ScriptedStart:
         from PySide6.QtCore import QTimer
 
         def done() -> None:
+            if self.args.level:
+                self.window.level_panel.set_level(self.args.level)
             if self.args.screenshot and not self.window.save_screenshot(self.args.screenshot):
                 self.fail(self.window.last_error)
             if self.args.quit_when_done:

@@ -23,7 +23,10 @@ from gmds_core import TriMesh
 from .palette import BACKGROUND
 from .polydata import cross_segments, mesh_polydata
 
-__all__ = ["MeshView", "Overlay"]
+__all__ = ["OVERLAY_LIFT", "MeshView", "Overlay"]
+
+#: markers float this share of the mesh diagonal above the surface
+OVERLAY_LIFT = 0.006
 
 
 class Overlay:
@@ -42,6 +45,7 @@ class Overlay:
         self.size = size
         self.poly: pv.PolyData | None = None
         self.count = -1
+        self.centres = np.zeros((0, 3))  # on the surface, before lifting
 
 
 class MeshView(QWidget):
@@ -165,10 +169,11 @@ class MeshView(QWidget):
         labels : list of str, optional
             Text drawn beside each marker (seed numbers).
         """
-        positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-        if len(positions) == 0:
+        centres = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+        if len(centres) == 0:
             self.remove_overlay(name, render=render)
             return
+        positions = self._lifted(centres)
         per_point = np.ndim(colours) == 2
         overlay = self._overlays.get(name)
         in_place = (overlay is not None and overlay.style == style and overlay.count == len(positions)
@@ -204,8 +209,17 @@ class MeshView(QWidget):
                     shape_color="black", shape_opacity=0.55, show_points=False, always_visible=True,
                     reset_camera=False, render=False,
                 )
+        overlay.centres = centres
         if render:
             self.render()
+
+    def _lifted(self, positions: np.ndarray) -> np.ndarray:
+        """Markers moved off the surface along the nearest vertex normal, so they are not half hidden."""
+        if self._tree is None or len(positions) == 0:
+            return positions
+        _, nearest = self._tree.query(positions)
+        normals = np.asarray(self.poly.point_data["Normals"])[nearest]
+        return positions + OVERLAY_LIFT * self.scale * normals
 
     def remove_overlay(self, name: str, render: bool = True) -> None:
         """Remove an overlay (no error if absent)."""
@@ -220,12 +234,11 @@ class MeshView(QWidget):
         return name in self._overlays
 
     def overlay_positions(self, name: str) -> np.ndarray:
-        """(n, 3) float: marker centres of an overlay (empty if absent)."""
+        """(n, 3) float: marker centres of an overlay on the surface (empty if absent)."""
         overlay = self._overlays.get(name)
         if overlay is None or overlay.poly is None:
             return np.zeros((0, 3))
-        points = np.asarray(overlay.poly.points)
-        return points.reshape(-1, 6, 3).mean(axis=1) if overlay.style == "crosses" else points
+        return overlay.centres.copy()
 
     def set_text(self, name: str, text: str, position: str = "lower_left", size: int = 10) -> None:
         """A line of text in a corner of the view (empty text removes it)."""
