@@ -11,7 +11,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gmds_core import Correspondence, ErrorReport, GeodesicOracle, IterationReport, SurfacePoints, evaluate_map
+from gmds_core import (
+    Correspondence,
+    ErrorReport,
+    GeodesicOracle,
+    IterationReport,
+    SurfacePoints,
+    evaluate_map,
+)
 from gmds_core.dense_map import dense_map
 from gmds_core.distance_interpolation import pair_distances, vertex_point_distances
 
@@ -49,8 +56,9 @@ class Analysis:
     error_report: ErrorReport | None = None
 
 
-def per_point_distortion(source_distances: np.ndarray, target_distances: np.ndarray,
-                         weights: np.ndarray) -> np.ndarray:
+def per_point_distortion(
+    source_distances: np.ndarray, target_distances: np.ndarray, weights: np.ndarray
+) -> np.ndarray:
     """RMS pair residual of each point.
 
     Parameters

@@ -21,13 +21,19 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--gt", help="ground truth: 'identity' or a file of target ids per source vertex")
     parser.add_argument("--samples", type=int, help="samples at the finest level")
     parser.add_argument("--levels", type=int, help="multiresolution levels")
-    parser.add_argument("--colour", choices=("shape", "patches", "dense", "distortion", "error"),
-                        help="colour mode to show")
-    parser.add_argument("--level", type=int, help="multiresolution level to show after the run (1 = coarsest)")
+    parser.add_argument(
+        "--colour", choices=("shape", "patches", "dense", "distortion", "error"), help="colour mode to show"
+    )
+    parser.add_argument(
+        "--level", type=int, help="multiresolution level to show after the run (1 = coarsest)"
+    )
     parser.add_argument("--run", action="store_true", help="start the solver at once")
     parser.add_argument("--screenshot", metavar="PNG", help="save a screenshot when ready (after --run ends)")
-    parser.add_argument("--quit-when-done", action="store_true",
-                        help="quit once the run and the screenshot are done (exit code 1 on any error)")
+    parser.add_argument(
+        "--quit-when-done",
+        action="store_true",
+        help="quit once the run and the screenshot are done (exit code 1 on any error)",
+    )
     parser.add_argument("--assets", default="assets", help="folder of the generated demo pair")
     parser.add_argument("--size", default="1500x900", help="window size WxH")
     return parser

@@ -101,20 +101,26 @@ class CorrespondenceView(QObject):
             dense = analysis.dense
             corner_rgb = target_rgb[target.faces[dense.faces]].astype(np.float64)  # (M_s, 3, 3)
             carried = np.einsum("mi,mij->mj", dense.bary, corner_rgb)
-            return {"source": np.round(carried).astype(np.uint8), "target": target_rgb}, \
-                "target coordinates carried to the source"
+            return {
+                "source": np.round(carried).astype(np.uint8),
+                "target": target_rgb,
+            }, "target coordinates carried to the source"
         if self.mode == "distortion":
             rgb, lo, hi = scalar_colours(analysis.distortion, cmap="viridis")
-            return {"source": rgb[src_lab], "target": rgb[tgt_lab]}, \
-                f"per-point distortion / sqrt(area): {lo:.3g} (dark) .. {hi:.3g} (yellow)"
+            return {
+                "source": rgb[src_lab],
+                "target": rgb[tgt_lab],
+            }, f"per-point distortion / sqrt(area): {lo:.3g} (dark) .. {hi:.3g} (yellow)"
         if analysis.errors is None:
             self.message.emit("error view: choose a ground truth (Solve > Ground truth)")
             return plain, ""
         hi = max(float(np.quantile(analysis.errors, 0.95)), 1e-3)
         rgb, lo, hi = scalar_colours(analysis.errors, 0.0, hi, cmap="inferno")
         mean = analysis.error_report.mean
-        return {"source": rgb[src_lab], "target": rgb[tgt_lab]}, \
-            f"geodesic error / sqrt(area): 0 (dark) .. {hi:.3g} (bright); mean {mean:.4f}"
+        return {
+            "source": rgb[src_lab],
+            "target": rgb[tgt_lab],
+        }, f"geodesic error / sqrt(area): 0 (dark) .. {hi:.3g} (bright); mean {mean:.4f}"
 
     def refresh(self) -> None:
         """Recompute and apply both views' colours."""
@@ -185,8 +191,9 @@ class CorrespondenceView(QObject):
         here = self._doc.mesh(role).vertices[vertex]
         self._views[role].set_overlay("hover", here[None], HOVER_RGB, size=18)
         self._views[other].set_overlay("hover", image[None], HOVER_RGB, size=18)
-        self.message.emit(f"{role} vertex {vertex} -> {other} point "
-                          f"({image[0]:.3f}, {image[1]:.3f}, {image[2]:.3f})")
+        self.message.emit(
+            f"{role} vertex {vertex} -> {other} point ({image[0]:.3f}, {image[1]:.3f}, {image[2]:.3f})"
+        )
 
     def on_hovered(self, role: str, vertex: int, position) -> None:
         """Mark the hovered vertex's image."""

@@ -190,8 +190,10 @@ class Document(QObject):
         source = self._meshes["source"]
         mask = np.asarray(mask, dtype=bool)
         if source is None or mask.shape != (source.n_vertices,):
-            raise GMDSError(f"the mask has {mask.size} entries but the source has "
-                            f"{0 if source is None else source.n_vertices} vertices")
+            raise GMDSError(
+                f"the mask has {mask.size} entries but the source has "
+                f"{0 if source is None else source.n_vertices} vertices"
+            )
         self._mask = mask.copy()
         self.mask_changed.emit(None)
 
@@ -236,8 +238,9 @@ class Document(QObject):
         """The latest report of a running solve."""
         return self._live
 
-    def set_result(self, corr: Correspondence | None, analysis: Analysis | None = None,
-                   partial: bool = False) -> None:
+    def set_result(
+        self, corr: Correspondence | None, analysis: Analysis | None = None, partial: bool = False
+    ) -> None:
         """Store a correspondence (and its analysis when known)."""
         self._result, self._analysis, self._result_partial = corr, analysis, partial
         self._live = None
@@ -286,8 +289,10 @@ class Document(QObject):
         if source is None or target is None:
             raise GMDSError("open a source and a target mesh first (File > Open)")
         if 0 < len(self._seeds) < MIN_SEEDS:
-            raise GMDSError(f"{len(self._seeds)} seed pair(s): the coarsest level starts from the seeds alone, "
-                            f"so give at least {MIN_SEEDS} pairs (or none for the automatic start)")
+            raise GMDSError(
+                f"{len(self._seeds)} seed pair(s): the coarsest level starts from the seeds alone, "
+                f"so give at least {MIN_SEEDS} pairs (or none for the automatic start)"
+            )
         seeds = (self._seeds.source, self._seeds.target) if len(self._seeds) else (None, None)
         mask = self._mask.copy() if self._mask is not None and self._mask.any() else None
         return GMDSProblem(source, target, mask, *seeds)

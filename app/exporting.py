@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -11,18 +10,9 @@ from PIL import Image
 
 from gmds_core import Correspondence, TriMesh
 
+from .atomic import atomic_write
+
 __all__ = ["write_correspondence", "write_csv", "write_png"]
-
-
-def _atomic_bytes(path: Path, payload: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(payload)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def write_csv(path: str | os.PathLike, corr: Correspondence, source: TriMesh, target: TriMesh) -> None:
@@ -37,19 +27,23 @@ def write_csv(path: str | os.PathLike, corr: Correspondence, source: TriMesh, ta
     src = source.vertices[corr.source_vertices]
     tgt = corr.target_positions(target)
     nearest = corr.target_points.nearest_vertices(target)
-    lines = ["source_vertex,source_x,source_y,source_z,target_face,b0,b1,b2,"
-             "target_x,target_y,target_z,target_nearest_vertex"]
+    lines = [
+        "source_vertex,source_x,source_y,source_z,target_face,b0,b1,b2,"
+        "target_x,target_y,target_z,target_nearest_vertex"
+    ]
     for i, v in enumerate(corr.source_vertices):
         b = corr.target_points.bary[i]
         lines.append(
             f"{v},{src[i, 0]:.9g},{src[i, 1]:.9g},{src[i, 2]:.9g},{corr.target_points.faces[i]},"
             f"{b[0]:.9g},{b[1]:.9g},{b[2]:.9g},{tgt[i, 0]:.9g},{tgt[i, 1]:.9g},{tgt[i, 2]:.9g},{nearest[i]}"
         )
-    _atomic_bytes(Path(path), ("\n".join(lines) + "\n").encode())
+    with atomic_write(path) as fh:
+        fh.write(("\n".join(lines) + "\n").encode())
 
 
-def write_correspondence(path: str | os.PathLike, corr: Correspondence, source: TriMesh,
-                         target: TriMesh) -> None:
+def write_correspondence(
+    path: str | os.PathLike, corr: Correspondence, source: TriMesh, target: TriMesh
+) -> None:
     """CSV for a ``.csv`` path, else the core's ``.npz`` (``Correspondence.save``)."""
     if Path(path).suffix.lower() == ".csv":
         write_csv(path, corr, source, target)
@@ -61,11 +55,5 @@ def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
     """Write an (H, W, 3) uint8 image as PNG, atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp.png", dir=path.parent)
-    os.close(fd)
-    try:
-        Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8)).save(tmp, format="PNG")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_write(path) as fh:
+        Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8)).save(fh, format="PNG")

@@ -72,8 +72,14 @@ class AnalysisJob:
 
     kind = "analysis"
 
-    def __init__(self, correspondence: Correspondence, meshes: tuple[TriMesh, TriMesh], options: GMDSOptions,
-                 oracles: OracleCache, truth: np.ndarray | None) -> None:
+    def __init__(
+        self,
+        correspondence: Correspondence,
+        meshes: tuple[TriMesh, TriMesh],
+        options: GMDSOptions,
+        oracles: OracleCache,
+        truth: np.ndarray | None,
+    ) -> None:
         self.correspondence = correspondence
         self.analysis: Analysis | None = None
         self._meshes, self._options, self._cache, self._truth = meshes, options, oracles, truth
@@ -81,7 +87,9 @@ class AnalysisJob:
     def steps(self) -> Generator[IterationReport, None, AnalysisJob]:
         """The job's generator; returns the job itself."""
         oracles = yield from _oracle_reports(self._cache, self._meshes, self._options.geodesics)
-        self.analysis = yield from analyse(self.correspondence, *oracles, self._truth, self._options.neighbours)
+        self.analysis = yield from analyse(
+            self.correspondence, *oracles, self._truth, self._options.neighbours
+        )
         return self
 
 
@@ -101,8 +109,9 @@ class SolveJob:
 
     kind = "solve"
 
-    def __init__(self, problem: GMDSProblem, options: GMDSOptions, oracles: OracleCache,
-                 truth: np.ndarray | None) -> None:
+    def __init__(
+        self, problem: GMDSProblem, options: GMDSOptions, oracles: OracleCache, truth: np.ndarray | None
+    ) -> None:
         self.problem = problem
         self.options = options
         self.correspondence: Correspondence | None = None
@@ -131,7 +140,9 @@ class SolveJob:
                 yield report
         finally:
             solver.close()  # a cancel (GeneratorExit here) closes the core's generator too
-        self.analysis = yield from analyse(self.correspondence, *oracles, self._truth, self.options.neighbours)
+        self.analysis = yield from analyse(
+            self.correspondence, *oracles, self._truth, self.options.neighbours
+        )
         return self
 
     def partial(self) -> Correspondence | None:
@@ -141,8 +152,14 @@ class SolveJob:
             return None
         n = len(report.source_vertices)
         start = self._level_start.points if self._level_start is not None else report.points
-        record = LevelRecord(np.asarray(report.source_vertices), start, report.points, report.stress,
-                             report.distortion, report.iteration)
+        record = LevelRecord(
+            np.asarray(report.source_vertices),
+            start,
+            report.points,
+            report.stress,
+            report.distortion,
+            report.iteration,
+        )
         return Correspondence(
             source_vertices=np.asarray(report.source_vertices, dtype=np.int64),
             target_points=report.points,

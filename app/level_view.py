@@ -89,8 +89,11 @@ class LevelPanel(QWidget):
         self.redraw()
 
     def _clear(self) -> None:
-        for view, name in ((self._views["source"], "samples"), (self._views["target"], "initial"),
-                           (self._views["target"], "result")):
+        for view, name in (
+            (self._views["source"], "samples"),
+            (self._views["target"], "initial"),
+            (self._views["target"], "result"),
+        ):
             view.remove_overlay(name, render=False)
 
     def redraw(self) -> None:
@@ -98,7 +101,9 @@ class LevelPanel(QWidget):
         source, target = self._doc.mesh("source"), self._doc.mesh("target")
         levels = self.levels
         if not levels or source is None or target is None:
-            self.label.setText("no result yet: press Run (F5)" if self._doc.live is None else self.label.text())
+            self.label.setText(
+                "no result yet: press Run (F5)" if self._doc.live is None else self.label.text()
+            )
             if self._doc.live is None:
                 self._clear()
                 for view in self._views.values():
@@ -115,12 +120,20 @@ class LevelPanel(QWidget):
             self._clear()
         else:
             src_view, tgt_view = self._views["source"], self._views["target"]
-            src_view.set_overlay("samples", source.vertices[record.source_vertices], SAMPLE_RGB, size=SAMPLE_SIZE,
-                                 render=False)
-            tgt_view.set_overlay("initial", record.initial.to_cartesian(target), INITIAL_RGB, size=SAMPLE_SIZE,
-                                 render=False)
-            tgt_view.set_overlay("result", record.final.to_cartesian(target), RESULT_RGB, style="crosses",
-                                 size=CROSS_SIZE, render=False)
+            src_view.set_overlay(
+                "samples", source.vertices[record.source_vertices], SAMPLE_RGB, size=SAMPLE_SIZE, render=False
+            )
+            tgt_view.set_overlay(
+                "initial", record.initial.to_cartesian(target), INITIAL_RGB, size=SAMPLE_SIZE, render=False
+            )
+            tgt_view.set_overlay(
+                "result",
+                record.final.to_cartesian(target),
+                RESULT_RGB,
+                style="crosses",
+                size=CROSS_SIZE,
+                render=False,
+            )
         for view in self._views.values():
             view.render()
 
@@ -134,7 +147,9 @@ class LevelPanel(QWidget):
             f"iteration {report.iteration}, stress {report.stress:.4g}"
         )
         self._views["target"].remove_overlay("initial", render=False)
-        self._views["source"].set_overlay("samples", source.vertices[report.source_vertices], SAMPLE_RGB,
-                                          size=SAMPLE_SIZE)
-        self._views["target"].set_overlay("result", report.points.to_cartesian(target), RESULT_RGB,
-                                          style="crosses", size=CROSS_SIZE)
+        self._views["source"].set_overlay(
+            "samples", source.vertices[report.source_vertices], SAMPLE_RGB, size=SAMPLE_SIZE
+        )
+        self._views["target"].set_overlay(
+            "result", report.points.to_cartesian(target), RESULT_RGB, style="crosses", size=CROSS_SIZE
+        )

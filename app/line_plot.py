@@ -26,8 +26,9 @@ class LinePlot(QWidget):
     log_y : bool
     """
 
-    def __init__(self, title: str, x_label: str, y_label: str, log_y: bool = False,
-                 parent: QWidget | None = None) -> None:
+    def __init__(
+        self, title: str, x_label: str, y_label: str, log_y: bool = False, parent: QWidget | None = None
+    ) -> None:
         super().__init__(parent)
         self.title, self.x_label, self.y_label, self.log_y = title, x_label, y_label, log_y
         self.setMinimumSize(220, 140)
@@ -81,8 +82,11 @@ class LinePlot(QWidget):
         area = QRectF(self.rect()).adjusted(52, 22, -12, -30)
         painter.setPen(QColor(220, 220, 220))
         painter.drawText(QRectF(0, 2, self.width(), 18), Qt.AlignmentFlag.AlignHCenter, self.title)
-        painter.drawText(QRectF(area.left(), area.bottom() + 12, area.width(), 16),
-                         Qt.AlignmentFlag.AlignHCenter, self.x_label)
+        painter.drawText(
+            QRectF(area.left(), area.bottom() + 12, area.width(), 16),
+            Qt.AlignmentFlag.AlignHCenter,
+            self.x_label,
+        )
         painter.setPen(QPen(QColor(120, 120, 130), 1))
         painter.drawRect(area)
         y = self._y_values()
@@ -102,22 +106,27 @@ class LinePlot(QWidget):
             y0, y1 = y0 - 0.5, y1 + 0.5
 
         def to_screen(px: float, py: float) -> QPointF:
-            return QPointF(area.left() + (px - x0) / (x1 - x0) * area.width(),
-                           area.bottom() - (py - y0) / (y1 - y0) * area.height())
+            return QPointF(
+                area.left() + (px - x0) / (x1 - x0) * area.width(),
+                area.bottom() - (py - y0) / (y1 - y0) * area.height(),
+            )
 
         painter.setPen(QColor(180, 180, 190))
         fmt = (lambda v: f"1e{v:.1f}") if self.log_y else (lambda v: f"{v:.3g}")
         painter.drawText(QRectF(0, area.top() - 6, 50, 14), Qt.AlignmentFlag.AlignRight, fmt(y1))
         painter.drawText(QRectF(0, area.bottom() - 8, 50, 14), Qt.AlignmentFlag.AlignRight, fmt(y0))
-        painter.drawText(QRectF(area.left() - 20, area.bottom() + 1, 40, 14), Qt.AlignmentFlag.AlignHCenter,
-                         f"{x0:.3g}")
-        painter.drawText(QRectF(area.right() - 40, area.bottom() + 1, 50, 14), Qt.AlignmentFlag.AlignRight,
-                         f"{x1:.3g}")
+        painter.drawText(
+            QRectF(area.left() - 20, area.bottom() + 1, 40, 14), Qt.AlignmentFlag.AlignHCenter, f"{x0:.3g}"
+        )
+        painter.drawText(
+            QRectF(area.right() - 40, area.bottom() + 1, 50, 14), Qt.AlignmentFlag.AlignRight, f"{x1:.3g}"
+        )
         painter.save()
         painter.translate(10, area.center().y())
         painter.rotate(-90)
-        painter.drawText(QRectF(-area.height() / 2, -8, area.height(), 14), Qt.AlignmentFlag.AlignHCenter,
-                         self.y_label)
+        painter.drawText(
+            QRectF(-area.height() / 2, -8, area.height(), 14), Qt.AlignmentFlag.AlignHCenter, self.y_label
+        )
         painter.restore()
         painter.setClipRect(area)
         painter.setPen(QPen(QColor(150, 150, 90), 1, Qt.PenStyle.DashLine))

@@ -50,8 +50,9 @@ class ScriptedStart:
                 w.mask_brush.load(read_mask(args.mask, w.document.mesh("source").n_vertices), args.mask)
             if ok and (args.samples or args.levels):
                 options = w.params.options()
-                options = replace(options, n_samples=args.samples or options.n_samples,
-                                  levels=args.levels or options.levels)
+                options = replace(
+                    options, n_samples=args.samples or options.n_samples, levels=args.levels or options.levels
+                )
                 w.params.set_options(options)
         except GMDSError as exc:
             w.show_error("Bad command-line option", str(exc))

@@ -136,8 +136,9 @@ class MainWindow(QMainWindow):
             self.docks[title] = dock
         self.progress.setMinimumHeight(170)
 
-    def _action(self, name: str, text: str, slot, shortcuts=(), checkable: bool = False,
-                tip: str = "") -> QAction:
+    def _action(
+        self, name: str, text: str, slot, shortcuts=(), checkable: bool = False, tip: str = ""
+    ) -> QAction:
         action = QAction(text, self)
         action.setObjectName(name)
         if shortcuts:
@@ -177,23 +178,37 @@ class MainWindow(QMainWindow):
         a("clear_mask", "Clear &Mask", self.mask_brush.clear, ["Ctrl+Shift+M"])
         a("load_mask", "Load Mask…", self._ask_load_mask, ["Ctrl+M"])
         a("save_mask", "Save Mask…", self._ask_save_mask, ["Ctrl+Alt+M"])
-        a("brush_bigger", "Bigger Brush", lambda: self.set_brush_radius(self.mask_brush.radius_fraction * 1.25),
-          ["]"])
-        a("brush_smaller", "Smaller Brush",
-          lambda: self.set_brush_radius(self.mask_brush.radius_fraction / 1.25), ["["])
+        a(
+            "brush_bigger",
+            "Bigger Brush",
+            lambda: self.set_brush_radius(self.mask_brush.radius_fraction * 1.25),
+            ["]"],
+        )
+        a(
+            "brush_smaller",
+            "Smaller Brush",
+            lambda: self.set_brush_radius(self.mask_brush.radius_fraction / 1.25),
+            ["["],
+        )
 
         self.tool_group = QActionGroup(self)
         for name, key in zip(TOOLS, ("N", "S", "B", "E"), strict=True):
-            action = a(f"tool_{name}", TOOLS[name], lambda _c=False, n=name: self.set_tool(n), [key],
-                       checkable=True)
+            action = a(
+                f"tool_{name}", TOOLS[name], lambda _c=False, n=name: self.set_tool(n), [key], checkable=True
+            )
             self.tool_group.addAction(action)
 
         a("run", "&Run", self.run, ["F5", "Ctrl+R"])
         a("cancel", "&Cancel", self.cancel, ["Shift+F5", "Ctrl+."])
         a("analyse", "Recompute &Views of the Result", self.analyse_result, ["Ctrl+Shift+R"])
         a("truth_none", "No Ground Truth", lambda: self.set_truth(None), checkable=True)
-        a("truth_identity", "Ground Truth: Identity (same vertex order)", lambda: self.set_truth("identity"),
-          ["Ctrl+I"], checkable=True)
+        a(
+            "truth_identity",
+            "Ground Truth: Identity (same vertex order)",
+            lambda: self.set_truth("identity"),
+            ["Ctrl+I"],
+            checkable=True,
+        )
         a("truth_file", "Ground Truth from File…", self._ask_truth_file, ["Ctrl+Shift+G"], checkable=True)
         self.truth_group = QActionGroup(self)
         for name in ("truth_none", "truth_identity", "truth_file"):
@@ -201,14 +216,26 @@ class MainWindow(QMainWindow):
 
         self.mode_group = QActionGroup(self)
         for number, (mode, text) in enumerate(COLOUR_MODES.items(), start=1):
-            action = a(f"mode_{mode}", text, lambda _c=False, m=mode: self.set_colour_mode(m), [str(number)],
-                       checkable=True)
+            action = a(
+                f"mode_{mode}",
+                text,
+                lambda _c=False, m=mode: self.set_colour_mode(m),
+                [str(number)],
+                checkable=True,
+            )
             self.mode_group.addAction(action)
         a("link_cameras", "&Link Cameras", self.camera_link.set_linked, ["L"], checkable=True)
         a("reset_cameras", "Reset Cameras", self.camera_link.reset, ["R", "Home"])
-        a("show_levels", "Show Levels on the Views", lambda checked: self.level_panel.show_box.setChecked(checked),
-          ["V"], checkable=True)
-        self.level_panel.show_box.toggled.connect(lambda checked: self.actions["show_levels"].setChecked(checked))
+        a(
+            "show_levels",
+            "Show Levels on the Views",
+            lambda checked: self.level_panel.show_box.setChecked(checked),
+            ["V"],
+            checkable=True,
+        )
+        self.level_panel.show_box.toggled.connect(
+            lambda checked: self.actions["show_levels"].setChecked(checked)
+        )
         a("prev_level", "Previous Level", lambda: self.level_panel.step(-1), ["PgUp", ","])
         a("next_level", "Next Level", lambda: self.level_panel.step(+1), ["PgDown", "."])
         a("shortcuts", "&Keyboard Shortcuts", self._show_shortcuts, ["F1"])
@@ -220,14 +247,50 @@ class MainWindow(QMainWindow):
     def _build_menus_and_toolbar(self) -> None:
         bar = self.menuBar()
         menus = {
-            "&File": ["open_source", "open_target", "open_demo", "-", "recent", "-", "open_session",
-                      "save_session", "save_session_as", "-", "export", "screenshot", "-", "quit"],
-            "&Edit": ["undo", "redo", "-", "delete_seed", "clear_seeds", "-", "fill_mask", "clear_mask",
-                      "load_mask", "save_mask", "brush_bigger", "brush_smaller"],
+            "&File": [
+                "open_source",
+                "open_target",
+                "open_demo",
+                "-",
+                "recent",
+                "-",
+                "open_session",
+                "save_session",
+                "save_session_as",
+                "-",
+                "export",
+                "screenshot",
+                "-",
+                "quit",
+            ],
+            "&Edit": [
+                "undo",
+                "redo",
+                "-",
+                "delete_seed",
+                "clear_seeds",
+                "-",
+                "fill_mask",
+                "clear_mask",
+                "load_mask",
+                "save_mask",
+                "brush_bigger",
+                "brush_smaller",
+            ],
             "&Tools": [f"tool_{name}" for name in TOOLS],
             "&Solve": ["run", "cancel", "analyse", "-", "truth_none", "truth_identity", "truth_file"],
             "&View": [f"mode_{mode}" for mode in COLOUR_MODES]
-            + ["-", "link_cameras", "reset_cameras", "-", "show_levels", "prev_level", "next_level", "-", "docks"],
+            + [
+                "-",
+                "link_cameras",
+                "reset_cameras",
+                "-",
+                "show_levels",
+                "prev_level",
+                "next_level",
+                "-",
+                "docks",
+            ],
             "&Help": ["shortcuts", "about"],
         }
         for title, names in menus.items():
@@ -267,7 +330,8 @@ class MainWindow(QMainWindow):
         for mode, text in COLOUR_MODES.items():
             self.mode_combo.addItem(text, mode)
         self.mode_combo.currentIndexChanged.connect(
-            lambda i: self.set_colour_mode(self.mode_combo.itemData(i)))
+            lambda i: self.set_colour_mode(self.mode_combo.itemData(i))
+        )
         tools.addWidget(self.mode_combo)
         self.link_box = QCheckBox("link cameras")
         self.link_box.setChecked(True)
@@ -444,7 +508,7 @@ class MainWindow(QMainWindow):
         if self.mask_brush.mode is None:
             self.views["source"].remove_overlay("brush")
         hints = {
-            "navigate": "left drag rotates, right drag zooms, middle drag pans; hover a point to see its image",
+            "navigate": "left drag rotates, right drag zooms, middle drag pans; hover to see a point's image",
             "seeds": "click a source point, then its match on the target; drag a seed to move it",
             "paint": "left drag paints the lip mask on the source ([ and ] resize the brush)",
             "erase": "left drag erases the mask on the source",
@@ -528,8 +592,9 @@ class MainWindow(QMainWindow):
         return True
 
     def _ask_truth_file(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Ground truth: target vertex per source vertex", "",
-                                              "Text (*.txt);;All files (*)")
+        path, _ = QFileDialog.getOpenFileName(
+            self, "Ground truth: target vertex per source vertex", "", "Text (*.txt);;All files (*)"
+        )
         if path:
             self.set_truth(path)
         else:
@@ -569,7 +634,9 @@ class MainWindow(QMainWindow):
             return
         meshes = (self.document.mesh("source"), self.document.mesh("target"))
         self.document.set_analysis(result, None)
-        self.runner.start(AnalysisJob(result, meshes, self.document.options, self.oracles, self.document.truth))
+        self.runner.start(
+            AnalysisJob(result, meshes, self.document.options, self.oracles, self.document.truth)
+        )
 
     def cancel(self) -> None:
         """Stop the running job at its next iteration."""
@@ -601,8 +668,10 @@ class MainWindow(QMainWindow):
         if job.kind == "solve":
             corr = job.correspondence
             self.document.set_result(corr, job.analysis)
-            self.progress.log(f"done: {len(corr.source_vertices)} points, stress {corr.stress:.4g}, "
-                              f"distortion {corr.distortion:.4g}, {len(corr.levels)} levels")
+            self.progress.log(
+                f"done: {len(corr.source_vertices)} points, stress {corr.stress:.4g}, "
+                f"distortion {corr.distortion:.4g}, {len(corr.levels)} levels"
+            )
         else:
             self.document.set_analysis(job.correspondence, job.analysis)
             self.progress.log("views of the result recomputed")
@@ -664,9 +733,14 @@ class MainWindow(QMainWindow):
         except GMDSError:
             options = doc.options
         return Session(
-            source_path=doc.path("source"), target_path=doc.path("target"), seeds=doc.seeds,
-            mask=None if doc.mask is None else np.array(doc.mask), options=options, result=doc.result,
-            truth=doc.truth_spec, colour_mode=self.colours.mode,
+            source_path=doc.path("source"),
+            target_path=doc.path("target"),
+            seeds=doc.seeds,
+            mask=None if doc.mask is None else np.array(doc.mask),
+            options=options,
+            result=doc.result,
+            truth=doc.truth_spec,
+            colour_mode=self.colours.mode,
         )
 
     def save_session(self, path: str | Path) -> bool:
@@ -725,7 +799,10 @@ class MainWindow(QMainWindow):
 
     def _check_result_fits(self, corr) -> None:
         source, target = self.document.mesh("source"), self.document.mesh("target")
-        if corr.source_vertices.max() >= source.n_vertices or corr.target_points.faces.max() >= target.n_faces:
+        if (
+            corr.source_vertices.max() >= source.n_vertices
+            or corr.target_points.faces.max() >= target.n_faces
+        ):
             raise GMDSError("its result refers to vertices or faces the meshes do not have")
 
     def _save_session_here(self) -> None:
@@ -735,7 +812,9 @@ class MainWindow(QMainWindow):
             self.save_session(self.session_path)
 
     def _ask_save_session(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Save session", f"session{SESSION_SUFFIX}", SESSION_FILTER)
+        path, _ = QFileDialog.getSaveFileName(
+            self, "Save session", f"session{SESSION_SUFFIX}", SESSION_FILTER
+        )
         if path:
             self.save_session(path if path.endswith(SESSION_SUFFIX) else path + SESSION_SUFFIX)
 
@@ -760,8 +839,9 @@ class MainWindow(QMainWindow):
         return True
 
     def _ask_export(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Export correspondence", "correspondence.npz",
-                                              "NumPy archive (*.npz);;CSV (*.csv)")
+        path, _ = QFileDialog.getSaveFileName(
+            self, "Export correspondence", "correspondence.npz", "NumPy archive (*.npz);;CSV (*.csv)"
+        )
         if path:
             self.export_correspondence(path)
 
@@ -804,15 +884,24 @@ class MainWindow(QMainWindow):
             keys = ", ".join(s.toString() for s in action.shortcuts())
             if keys:
                 rows.append(f"<tr><td>{action.text().replace('&', '')}</td><td><b>{keys}</b></td></tr>")
-        box = QMessageBox(QMessageBox.Icon.Information, "Keyboard shortcuts",
-                          "<table>" + "".join(rows) + "</table>", QMessageBox.StandardButton.Ok, self)
+        box = QMessageBox(
+            QMessageBox.Icon.Information,
+            "Keyboard shortcuts",
+            "<table>" + "".join(rows) + "</table>",
+            QMessageBox.StandardButton.Ok,
+            self,
+        )
         box.setModal(False)
         box.show()
         self._help_box = box
 
     def _show_about(self) -> None:
-        QMessageBox.about(self, "About", "GMDS viewer: Bronstein, Bronstein & Kimmel, "
-                          "Calculus of Nonrigid Surfaces for Geometry and Texture Manipulation (TVCG 2007).")
+        QMessageBox.about(
+            self,
+            "About",
+            "GMDS viewer: Bronstein, Bronstein & Kimmel, "
+            "Calculus of Nonrigid Surfaces for Geometry and Texture Manipulation (TVCG 2007).",
+        )
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt API)
         """Stop the worker, then release the render windows."""
@@ -823,4 +912,3 @@ class MainWindow(QMainWindow):
         for view in self.views.values():
             view.close_plotter()
         super().closeEvent(event)
-

@@ -6,12 +6,13 @@ The formats are those ``gmds match --mask-source`` reads. Writes are atomic.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from gmds_core import GMDSError
+
+from .atomic import atomic_write
 
 __all__ = ["read_mask", "write_mask"]
 
@@ -52,10 +53,14 @@ def read_mask(path: str | os.PathLike, n_vertices: int) -> np.ndarray:
         text = p.read_text()
         ids = np.array([int(tok) for tok in text.split()], dtype=np.int64)
     except (ValueError, UnicodeDecodeError):
-        raise GMDSError(f"{p}: a mask file holds 0-based vertex ids, one a line (or is a .npy bool array)") from None
+        raise GMDSError(
+            f"{p}: a mask file holds 0-based vertex ids, one a line (or is a .npy bool array)"
+        ) from None
     bad = ids[(ids < 0) | (ids >= n_vertices)]
     if len(bad):
-        raise GMDSError(f"{p}: vertex id {int(bad[0])} is out of range (the source has {n_vertices} vertices)")
+        raise GMDSError(
+            f"{p}: vertex id {int(bad[0])} is out of range (the source has {n_vertices} vertices)"
+        )
     mask = np.zeros(n_vertices, dtype=bool)
     mask[ids] = True
     return mask
@@ -71,14 +76,8 @@ def write_mask(path: str | os.PathLike, mask: np.ndarray) -> None:
     """
     p = Path(path)
     mask = np.asarray(mask, dtype=bool)
-    fd, tmp = tempfile.mkstemp(prefix=p.name + ".", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            if p.suffix.lower() == ".npy":
-                np.save(fh, mask)
-            else:
-                fh.write("".join(f"{i}\n" for i in np.flatnonzero(mask)).encode())
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_write(p) as fh:
+        if p.suffix.lower() == ".npy":
+            np.save(fh, mask)
+        else:
+            fh.write("".join(f"{i}\n" for i in np.flatnonzero(mask)).encode())

@@ -115,8 +115,15 @@ class MeshView(QWidget):
         if mesh is not None:
             self.poly = mesh_polydata(mesh)
             self._surface = self.plotter.add_mesh(
-                self.poly, scalars="rgb", rgb=True, name="surface", show_scalar_bar=False,
-                reset_camera=False, render=False, specular=0.15, specular_power=20,
+                self.poly,
+                scalars="rgb",
+                rgb=True,
+                name="surface",
+                show_scalar_bar=False,
+                reset_camera=False,
+                render=False,
+                specular=0.15,
+                specular_power=20,
             )
             self._rgb = self.poly.point_data["rgb"]  # a view on the VTK array: writes go straight in
             self._tree = cKDTree(mesh.vertices)
@@ -153,8 +160,16 @@ class MeshView(QWidget):
         self.plotter.render()
 
     # ------------------------------------------------------------- overlays
-    def set_overlay(self, name: str, positions: np.ndarray, colours, style: str = "spheres",
-                    size: float = 12.0, labels: list[str] | None = None, render: bool = True) -> None:
+    def set_overlay(
+        self,
+        name: str,
+        positions: np.ndarray,
+        colours,
+        style: str = "spheres",
+        size: float = 12.0,
+        labels: list[str] | None = None,
+        render: bool = True,
+    ) -> None:
         """Draw (or move) a set of markers.
 
         Parameters
@@ -176,8 +191,13 @@ class MeshView(QWidget):
         positions = self._lifted(centres)
         per_point = np.ndim(colours) == 2
         overlay = self._overlays.get(name)
-        in_place = (overlay is not None and overlay.style == style and overlay.count == len(positions)
-                    and overlay.poly is not None and labels is None)
+        in_place = (
+            overlay is not None
+            and overlay.style == style
+            and overlay.count == len(positions)
+            and overlay.poly is not None
+            and labels is None
+        )
         if in_place:
             if style == "spheres":
                 overlay.poly.points = positions
@@ -205,9 +225,18 @@ class MeshView(QWidget):
             if labels is not None:
                 lifted = positions + 0.01 * self.scale
                 self.plotter.add_point_labels(
-                    lifted, labels, name=name + "_labels", font_size=14, bold=True, text_color="white",
-                    shape_color="black", shape_opacity=0.55, show_points=False, always_visible=True,
-                    reset_camera=False, render=False,
+                    lifted,
+                    labels,
+                    name=name + "_labels",
+                    font_size=14,
+                    bold=True,
+                    text_color="white",
+                    shape_color="black",
+                    shape_opacity=0.55,
+                    show_points=False,
+                    always_visible=True,
+                    reset_camera=False,
+                    render=False,
                 )
         overlay.centres = centres
         if render:
@@ -244,8 +273,9 @@ class MeshView(QWidget):
         """A line of text in a corner of the view (empty text removes it)."""
         self.plotter.remove_actor(name, render=False)
         if text:
-            self.plotter.add_text(text, position=position, font_size=size, color="white", name=name,
-                                  render=False)
+            self.plotter.add_text(
+                text, position=position, font_size=size, color="white", name=name, render=False
+            )
 
     # --------------------------------------------------------------- picking
     def pick(self, x: float, y: float) -> tuple[int, np.ndarray] | None:

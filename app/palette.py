@@ -53,8 +53,9 @@ def distinct_colours(n: int) -> np.ndarray:
     return out
 
 
-def scalar_colours(values: np.ndarray, vmin: float | None = None, vmax: float | None = None,
-                   cmap: str = "viridis") -> tuple[np.ndarray, float, float]:
+def scalar_colours(
+    values: np.ndarray, vmin: float | None = None, vmax: float | None = None, cmap: str = "viridis"
+) -> tuple[np.ndarray, float, float]:
     """Map scalars to colours.
 
     Parameters

@@ -85,7 +85,9 @@ class SeedTool(QObject):
         after = self._doc.seeds
         if after != before:
             self._undo.push(SeedEdit(self._doc, before, after, f"move seed {index + 1}"))
-            self.message.emit(f"seed {index + 1} moved to {drag_role} vertex {after.of_role(drag_role)[index]}")
+            self.message.emit(
+                f"seed {index + 1} moved to {drag_role} vertex {after.of_role(drag_role)[index]}"
+            )
 
     def _seed_near(self, role: str, position: np.ndarray) -> int | None:
         ids = self._doc.seeds.of_role(role)
@@ -133,14 +135,25 @@ class SeedTool(QObject):
             selected = self._doc.selected_seed
             if selected is not None and selected < len(ids):
                 # the selected pair: drawn larger in its own colour
-                view.set_overlay("seed_selected", mesh.vertices[ids[selected]][None], colours[selected][None],
-                                 size=30, render=False)
+                view.set_overlay(
+                    "seed_selected",
+                    mesh.vertices[ids[selected]][None],
+                    colours[selected][None],
+                    size=30,
+                    render=False,
+                )
             else:
                 view.remove_overlay("seed_selected", render=False)
             pending = self._doc.pending_source
             if role == "source" and pending is not None:
-                view.set_overlay("seed_pending", mesh.vertices[pending][None], (1.0, 0.85, 0.0), size=20,
-                                 labels=[f"{len(seeds) + 1}?"], render=False)
+                view.set_overlay(
+                    "seed_pending",
+                    mesh.vertices[pending][None],
+                    (1.0, 0.85, 0.0),
+                    size=20,
+                    labels=[f"{len(seeds) + 1}?"],
+                    render=False,
+                )
             else:
                 view.remove_overlay("seed_pending", render=False)
             view.render()

@@ -72,7 +72,9 @@ def parse_seed_pairs(text: str) -> SeedPairs:
         src = [int(v) for v in left.split(",") if v.strip()]
         tgt = [int(v) for v in right.split(",") if v.strip()]
     except ValueError:
-        raise GMDSError(f"seeds {text!r}: write source ids, a colon, target ids, e.g. 12,40,77:3,99,150") from None
+        raise GMDSError(
+            f"seeds {text!r}: write source ids, a colon, target ids, e.g. 12,40,77:3,99,150"
+        ) from None
     if len(src) != len(tgt):
         raise GMDSError(f"seeds {text!r}: {len(src)} source ids but {len(tgt)} target ids")
     return SeedPairs(tuple(zip(src, tgt, strict=True)))

@@ -19,6 +19,7 @@ import numpy as np
 
 from gmds_core import Correspondence, GMDSError, GMDSOptions, load_correspondence
 
+from .atomic import atomic_write
 from .seeds import SeedPairs
 
 __all__ = ["SESSION_SUFFIX", "Session", "read_session", "write_session"]
@@ -67,8 +68,10 @@ def _resolve(entry: dict | None, folder: Path, session: Path) -> Path | None:
     for candidate in (Path(entry["absolute"]), folder / entry["relative"]):
         if candidate.is_file():
             return candidate
-    raise GMDSError(f"{session}: the mesh {entry['absolute']} it refers to is missing "
-                    f"(also not at {folder / entry['relative']})")
+    raise GMDSError(
+        f"{session}: the mesh {entry['absolute']} it refers to is missing "
+        f"(also not at {folder / entry['relative']})"
+    )
 
 
 def write_session(path: str | os.PathLike, session: Session) -> None:
@@ -103,16 +106,8 @@ def write_session(path: str | os.PathLike, session: Session) -> None:
             session.result.save(result_file)  # the core's own format, nested under result/
             with np.load(result_file, allow_pickle=False) as data:
                 arrays.update({f"result/{key}": data[key] for key in data.files})
-        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=folder)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez_compressed(fh, **arrays)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_write(path) as fh:
+            np.savez_compressed(fh, **arrays)
 
 
 def read_session(path: str | os.PathLike) -> Session:
@@ -128,7 +123,10 @@ def read_session(path: str | os.PathLike) -> Session:
     if not path.is_file():
         raise GMDSError(f"{path}: no such session file")
     try:
-        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as data:  # own handle: closed on errors too
+        with (
+            open(path, "rb") as fh,
+            np.load(fh, allow_pickle=False) as data,
+        ):  # own handle: closed on errors too
             arrays = {key: data[key] for key in data.files}
     except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
         raise GMDSError(f"{path}: not a readable session file (damaged or another format: {exc})") from None
@@ -150,7 +148,7 @@ def read_session(path: str | os.PathLike) -> Session:
         raise GMDSError(f"{path}: damaged session file ({type(exc).__name__}: {exc})") from None
     folder = path.parent
     result = None
-    result_arrays = {k[len("result/"):]: v for k, v in arrays.items() if k.startswith("result/")}
+    result_arrays = {k[len("result/") :]: v for k, v in arrays.items() if k.startswith("result/")}
     if result_arrays:
         with tempfile.TemporaryDirectory() as scratch:
             result_file = Path(scratch) / "result.npz"

@@ -15,8 +15,9 @@ class StressPlot(LinePlot):
     """Accumulates the stress of every optimizer report of a run."""
 
     def __init__(self, parent: QWidget | None = None) -> None:
-        super().__init__("stress during the run", "iteration (all levels)", "stress (log)", log_y=True,
-                         parent=parent)
+        super().__init__(
+            "stress during the run", "iteration (all levels)", "stress (log)", log_y=True, parent=parent
+        )
         self._count = 0
         self._level = None
 

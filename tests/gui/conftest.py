@@ -23,7 +23,9 @@ def pytest_collection_modifyitems(config, items):
         if str(item.fspath).startswith(here):
             item.add_marker(pytest.mark.gui)
             if not HAS_DISPLAY and "qtbot" in getattr(item, "fixturenames", ()):
-                item.add_marker(pytest.mark.skip(reason="no display and no Xvfb (scripts/setup.sh installs it)"))
+                item.add_marker(
+                    pytest.mark.skip(reason="no display and no Xvfb (scripts/setup.sh installs it)")
+                )
 
 
 @pytest.fixture(scope="session")
@@ -52,10 +54,10 @@ def window(qtbot, tmp_path, pair_files):
     win = MainWindow(settings=settings, assets=tmp_path / "assets")
     qtbot.addWidget(win)
     win.resize(1400, 850)
-    win.show()
-    qtbot.waitExposed(win)
+    with qtbot.waitExposed(win):
+        win.show()
     win.activateWindow()  # menu shortcuts need the active window (no window manager under Xvfb)
-    qtbot.waitActive(win)
+    qtbot.waitUntil(win.isActiveWindow, timeout=5000)
     assert win.open_pair(*pair_files)
     win.params.set_options(replace(win.params.options(), n_samples=30, levels=3, max_iterations=25))
     yield win
@@ -109,8 +111,14 @@ def drag_on(qtbot, window, role: str, points) -> None:
     screen = [view.display_position(p) for p in points]
     qtbot.mousePress(widget, Qt.MouseButton.LeftButton, pos=screen[0])
     for pos in screen[1:]:
-        event = QMouseEvent(QMouseEvent.Type.MouseMove, QPointF(pos), QPointF(widget.mapToGlobal(pos)),
-                            Qt.MouseButton.NoButton, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier)
+        event = QMouseEvent(
+            QMouseEvent.Type.MouseMove,
+            QPointF(pos),
+            QPointF(widget.mapToGlobal(pos)),
+            Qt.MouseButton.NoButton,
+            Qt.MouseButton.LeftButton,
+            Qt.KeyboardModifier.NoModifier,
+        )
         QApplication.sendEvent(widget, event)
     qtbot.mouseRelease(widget, Qt.MouseButton.LeftButton, pos=screen[-1])
 

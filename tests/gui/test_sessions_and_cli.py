@@ -45,8 +45,9 @@ def test_session_round_trip_and_export(qtbot, window, tmp_path, pair_files):
     assert window.save_screenshot(tmp_path / "shot.png")
     assert non_background_share(np.asarray(Image.open(tmp_path / "shot.png"))[..., :3]) > 0.3
 
-    other = MainWindow(settings=QSettings(str(tmp_path / "s2.ini"), QSettings.Format.IniFormat),
-                       assets=tmp_path / "assets")
+    other = MainWindow(
+        settings=QSettings(str(tmp_path / "s2.ini"), QSettings.Format.IniFormat), assets=tmp_path / "assets"
+    )
     qtbot.addWidget(other)
     other.show()
     with qtbot.waitSignal(other.job_ended, timeout=60000):  # the views of the loaded result are recomputed
@@ -86,10 +87,32 @@ def test_scripted_start_runs_and_writes_a_screenshot(tmp_path, pair_files, qtbot
     mask.write_text("1370\n1371\n")
     shot = tmp_path / "run.png"
     env = dict(os.environ, QT_API="pyside6")
-    cmd = [sys.executable, str(ROOT / "run_app.py"), "--source", str(pair_files[0]), "--target",
-           str(pair_files[1]), "--seeds", "10,500,1200:10,500,1200", "--mask", str(mask), "--samples", "25",
-           "--levels", "2", "--colour", "patches", "--run", "--screenshot", str(shot), "--quit-when-done",
-           "--assets", str(tmp_path / "assets"), "--size", "1200x800"]
+    cmd = [
+        sys.executable,
+        str(ROOT / "run_app.py"),
+        "--source",
+        str(pair_files[0]),
+        "--target",
+        str(pair_files[1]),
+        "--seeds",
+        "10,500,1200:10,500,1200",
+        "--mask",
+        str(mask),
+        "--samples",
+        "25",
+        "--levels",
+        "2",
+        "--colour",
+        "patches",
+        "--run",
+        "--screenshot",
+        str(shot),
+        "--quit-when-done",
+        "--assets",
+        str(tmp_path / "assets"),
+        "--size",
+        "1200x800",
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     image = np.asarray(Image.open(shot))[..., :3]
@@ -97,7 +120,21 @@ def test_scripted_start_runs_and_writes_a_screenshot(tmp_path, pair_files, qtbot
     assert non_background_share(image) > 0.3
     assert len(np.unique(image.reshape(-1, 3) // 32, axis=0)) > 30  # patch colours on the views
 
-    bad = subprocess.run(cmd[:2] + ["--source", str(tmp_path / "missing.obj"), "--target", str(pair_files[1]),
-                                    "--quit-when-done", "--assets", str(tmp_path / "assets")],
-                         capture_output=True, text=True, timeout=60, env=env, cwd=tmp_path)
+    bad = subprocess.run(
+        cmd[:2]
+        + [
+            "--source",
+            str(tmp_path / "missing.obj"),
+            "--target",
+            str(pair_files[1]),
+            "--quit-when-done",
+            "--assets",
+            str(tmp_path / "assets"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=env,
+        cwd=tmp_path,
+    )
     assert bad.returncode == 1 and "missing.obj" in bad.stderr

@@ -55,12 +55,22 @@ def test_session_file_round_trip_and_damage(tmp_path):
 
     mesh_path = tmp_path / "a.obj"
     write_mesh(plane_grid(4, 4), mesh_path)
-    session = Session(mesh_path, mesh_path, SeedPairs(((1, 2), (3, 4), (5, 6))), np.arange(16) % 2 == 0,
-                      GMDSOptions(n_samples=9, p=float("inf"), optimizer="cg"), None, "identity", "dense")
+    session = Session(
+        mesh_path,
+        mesh_path,
+        SeedPairs(((1, 2), (3, 4), (5, 6))),
+        np.arange(16) % 2 == 0,
+        GMDSOptions(n_samples=9, p=float("inf"), optimizer="cg"),
+        None,
+        "identity",
+        "dense",
+    )
     write_session(tmp_path / "s.gmds", session)
     back = read_session(tmp_path / "s.gmds")
     assert back.seeds == session.seeds and back.options == session.options
-    assert np.array_equal(back.mask, session.mask) and back.truth == "identity" and back.colour_mode == "dense"
+    assert (
+        np.array_equal(back.mask, session.mask) and back.truth == "identity" and back.colour_mode == "dense"
+    )
     mesh_path.unlink()
     with pytest.raises(GMDSError, match="a.obj it refers to is missing"):
         read_session(tmp_path / "s.gmds")

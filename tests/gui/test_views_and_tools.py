@@ -81,8 +81,10 @@ def test_mask_brush_paints_erases_fills_and_undoes(qtbot, window, tmp_path):
     assert window.tool == "paint"
     window.set_brush_radius(0.03)
     centre = source.vertices.mean(axis=0)
-    stroke = [source.vertices[frontal_vertex(window, "source", centre + [dx, 0.05, 0])]
-              for dx in np.linspace(-0.1, 0.1, 6)]
+    stroke = [
+        source.vertices[frontal_vertex(window, "source", centre + [dx, 0.05, 0])]
+        for dx in np.linspace(-0.1, 0.1, 6)
+    ]
     drag_on(qtbot, window, "source", stroke)
     painted = int(doc.mask.sum())
     assert painted > 10
@@ -155,8 +157,13 @@ def test_open_by_drop_and_recent_files(qtbot, window, pair_files, tmp_path):
     doc = window.document
     mime = QMimeData()
     mime.setUrls([QUrl.fromLocalFile(str(pair_files[1])), QUrl.fromLocalFile(str(pair_files[0]))])
-    event = QDropEvent(QPointF(700, 400), Qt.DropAction.CopyAction, mime, Qt.MouseButton.NoButton,
-                       Qt.KeyboardModifier.NoModifier)
+    event = QDropEvent(
+        QPointF(700, 400),
+        Qt.DropAction.CopyAction,
+        mime,
+        Qt.MouseButton.NoButton,
+        Qt.KeyboardModifier.NoModifier,
+    )
     window.dropEvent(event)
     assert doc.path("source") == pair_files[1].resolve() and doc.path("target") == pair_files[0].resolve()
     target_view = window.views["target"]
