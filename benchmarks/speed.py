@@ -4,7 +4,8 @@ Usage::
 
     .venv/bin/python benchmarks/speed.py [--skip-camel]
 
-Prints: stress plus gradient time for N = 100 points (median of 200 calls); a whole
+Prints: time per geodesic row for each method; stress plus gradient time for N = 100
+points (median of 200 calls, steady and with every point on a new triangle); a whole
 automatic match (N = 200, 6 levels) of two horse poses including geodesics; and the
 21,887-vertex camel pair with the peak resident memory of the process and the bytes of
 cached distance rows (no M x M matrix is ever built).
@@ -56,6 +57,20 @@ def stress_timing(n: int = 100) -> tuple[float, float]:
     return median_time([points]), median_time([points, moved])
 
 
+def row_timing(n_rows: int = 200) -> dict[str, float]:
+    """Seconds per geodesic row on the horse for each method, measured in one run."""
+    mesh = read_mesh(DATA / "horse-poses/horse-01.obj")
+    sources = np.linspace(0, mesh.n_vertices - 1, n_rows).astype(np.int64)
+    out = {}
+    for method in ("fmm", "pp3d", "heat"):
+        oracle = GeodesicOracle(mesh, method)
+        oracle.rows(sources[:2])  # compile / factorize outside the timing
+        start = time.perf_counter()
+        oracle.rows(sources[2:])
+        out[method] = (time.perf_counter() - start) / (n_rows - 2)
+    return out
+
+
 def timed_match(source_path, target_path):
     source, target = read_mesh(source_path), read_mesh(target_path)
     start = time.perf_counter()
@@ -70,6 +85,9 @@ def main() -> int:
     args = parser.parse_args()
     warnings.simplefilter("ignore")  # the camel's non-manifold edges are known
     if not args.only_camel:
+        rows = row_timing()
+        print("geodesic row on the horse (8,431 vertices): " + ", ".join(
+            f"{method} {1000 * seconds:.2f} ms" for method, seconds in rows.items()))
         steady, moved = stress_timing()
         print(f"stress + gradient, N = 100: {1000 * steady:.2f} ms steady, {1000 * moved:.2f} ms with every "
               "point on a new triangle (medians of 200)")

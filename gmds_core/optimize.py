@@ -13,7 +13,7 @@ import numpy as np
 
 from .objective import EmbeddingObjective, Evaluation
 from .surface_points import SurfacePoints
-from .surface_walk import walk
+from .surface_walk import feasible_directions, walk
 
 __all__ = ["OPTIMIZERS", "StepReport", "minimize"]
 
@@ -111,22 +111,25 @@ def minimize(
     gnorm = np.linalg.norm(current.gradient, axis=1).max()
     alpha = initial_step / max(gnorm, 1e-300)
     slow = 0
+    mesh = objective.oracle.mesh
     for iteration in range(1, max_iterations + 1):
+        direction = feasible_directions(mesh, points, direction)
         if float(np.sum(direction * current.gradient)) >= 0:
-            direction = -current.gradient
+            direction = feasible_directions(mesh, points, -current.gradient)
         alpha, trial, transported, evaluation = _armijo(
             objective, points, current, direction, alpha / beta, gamma, beta
         )
         if alpha == 0.0:
-            if method == "cg" and np.any(direction != -current.gradient):
-                direction = -current.gradient  # restart once from steepest descent
+            steepest = feasible_directions(mesh, points, -current.gradient)
+            if method == "cg" and np.any(direction != steepest):
+                direction = steepest  # restart once from steepest descent
                 alpha = initial_step / max(np.linalg.norm(direction, axis=1).max(), 1e-300)
                 continue
             break
         step = alpha * float(np.linalg.norm(direction, axis=1).max())
         new = objective(trial)
         if method == "cg":
-            normals = objective.oracle.mesh.face_normals[trial.faces]
+            normals = mesh.face_normals[trial.faces]
             g_old = current.gradient - np.sum(current.gradient * normals, axis=1, keepdims=True) * normals
             pr = float(np.sum(new.gradient * (new.gradient - g_old))) / max(
                 float(np.sum(current.gradient**2)), 1e-300

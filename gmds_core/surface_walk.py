@@ -137,3 +137,35 @@ def walk(
             direction[k] = d_new
 
     return SurfacePoints(faces, u), direction * length[:, None]
+
+
+def feasible_directions(mesh: TriMesh, points: SurfacePoints, vectors: FloatArray) -> FloatArray:
+    """Drop the part of each tangent vector that would push a point off a boundary edge.
+
+    A point that lies on a boundary edge (its barycentric coordinate opposite the edge is
+    zero) can only slide along the edge or move inwards; a descent step that points
+    outwards would be cut short by the walk, and the line search would then expect a
+    decrease the step cannot give.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+    points : SurfacePoints
+        N points.
+    vectors : (N, 3) float
+        Tangent vectors in each point's triangle plane.
+
+    Returns
+    -------
+    (N, 3) float
+        The vectors projected onto the directions the points can move in.
+    """
+    out = np.array(vectors, dtype=np.float64)
+    nbr_face, _ = mesh.face_adjacency
+    on_edge = (points.bary <= 1e-12) & (nbr_face[points.faces] < 0)  # (N, 3) corner opposite the edge
+    for i, k in zip(*np.nonzero(on_edge)):
+        inward = mesh.barycentric_gradients[points.faces[i], k]  # points into the triangle
+        along = float(out[i] @ inward)
+        if along < 0:
+            out[i] -= along / float(inward @ inward) * inward
+    return out
