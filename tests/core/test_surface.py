@@ -9,7 +9,7 @@ from gmds_core.distance_interpolation import pair_distances, vertex_point_distan
 from gmds_core.geodesics import GeodesicOracle
 from gmds_core.shapes import sphere_geodesic
 from gmds_core.surface_points import SurfacePoints
-from gmds_core.surface_walk import walk
+from gmds_core.surface_walk import feasible_directions, walk
 
 
 def _random_points(mesh, n, rng):
@@ -101,3 +101,19 @@ def test_interpolated_gradient_matches_finite_differences(sphere, rng):
 
     fd = (f(walk(sphere, pts, h * direction)[0]) - f(walk(sphere, pts, -h * direction)[0])) / (2 * h)
     assert fd == pytest.approx(np.sum(grad * direction), rel=1e-4)
+
+
+def test_directions_off_a_boundary_edge_are_made_to_slide_along_it(plane):
+    # a point in the middle of a boundary edge on y = 0 of the unit square
+    nbr_face, _ = plane.face_adjacency
+    face, k = next((f, k) for f in range(plane.n_faces) for k in range(3)
+                   if nbr_face[f, k] < 0 and np.allclose(plane.vertices[np.delete(plane.faces[f], k), 1], 0.0))
+    bary = np.full(3, 0.5)
+    bary[k] = 0.0
+    point = SurfacePoints(np.array([face]), bary[None, :])
+    outward_and_along = np.array([[0.3, -1.0, 0.0]])
+    inward = np.array([[0.3, 1.0, 0.0]])
+    np.testing.assert_allclose(feasible_directions(plane, point, outward_and_along), [[0.3, 0.0, 0.0]], atol=1e-12)
+    np.testing.assert_allclose(feasible_directions(plane, point, inward), inward)
+    moved, _ = walk(plane, point, feasible_directions(plane, point, outward_and_along))
+    assert moved.to_cartesian(plane)[0, 1] == pytest.approx(0.0, abs=1e-12)
