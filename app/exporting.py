@@ -10,7 +10,7 @@ from PIL import Image
 
 from gmds_core import Correspondence, TriMesh
 
-from .atomic import atomic_write
+from gmds_core.atomic import atomic_write
 
 __all__ = ["write_correspondence", "write_csv", "write_png"]
 

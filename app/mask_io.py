@@ -12,7 +12,7 @@ import numpy as np
 
 from gmds_core import GMDSError
 
-from .atomic import atomic_write
+from gmds_core.atomic import atomic_write
 
 __all__ = ["read_mask", "write_mask"]
 

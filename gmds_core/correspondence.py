@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .atomic import atomic_write
 from .errors import GMDSError
 from .mesh import TriMesh
 from .surface_points import SurfacePoints
@@ -108,14 +108,8 @@ class Correspondence:
             arrays["dense_target_faces"] = self.dense.faces
             arrays["dense_target_barycentric"] = self.dense.bary
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp.npz", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez_compressed(fh, **arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_write(path) as fh:
+            np.savez_compressed(fh, **arrays)
 
 
 def load_correspondence(path: str | os.PathLike) -> Correspondence:

@@ -152,6 +152,11 @@ class GMDSProblem:
                 raise GMDSError(f"{len(s)} source seeds but {len(t)} target seeds: give one target per source")
             if len(s) == 0:
                 s = t = None
+            elif len(s) < 3:
+                raise GMDSError(
+                    f"{len(s)} seed pair{'s' if len(s) > 1 else ''} cannot fix a start: "
+                    "give at least 3 pairs, or none for the automatic start"
+                )
             else:
                 for ids, mesh in ((s, self.source), (t, self.target)):
                     bad = ids[(ids < 0) | (ids >= mesh.n_vertices)]
@@ -217,11 +222,16 @@ class IterationReport:
     message: str = ""
 
 
-def _source_setup(problem: GMDSProblem, options: GMDSOptions, rng):
+def _reusable(oracle: GeodesicOracle | None, mesh: TriMesh, method: str) -> GeodesicOracle:
+    if oracle is not None and oracle.mesh is mesh and oracle.method == method:
+        return oracle
+    return GeodesicOracle(mesh, method)
+
+
+def _source_setup(problem: GMDSProblem, options: GMDSOptions, rng, full: GeodesicOracle):
     """Samples on the (cropped) source, their distances and the pair weights."""
     n = options.n_samples
     source = problem.source
-    full = GeodesicOracle(source, options.geodesics)
     first = problem.seed_source
     if problem.source_mask is None:
         if n > source.n_vertices:
@@ -255,6 +265,7 @@ def iter_match(
     problem: GMDSProblem,
     options: GMDSOptions | None = None,
     *,
+    source_oracle: GeodesicOracle | None = None,
     target_oracle: GeodesicOracle | None = None,
 ) -> Generator[IterationReport, None, Correspondence]:
     """Run GMDS, yielding a report after every iteration.
@@ -263,8 +274,9 @@ def iter_match(
     ----------
     problem : GMDSProblem
     options : GMDSOptions, optional
-    target_oracle : GeodesicOracle, optional
-        Reuse cached target rows between runs on the same target.
+    source_oracle, target_oracle : GeodesicOracle, optional
+        Reuse cached rows between runs on the same meshes (ignored when built for
+        another mesh or geodesic method).
 
     Yields
     ------
@@ -279,10 +291,10 @@ def iter_match(
     rng = np.random.default_rng(options.seed)
     target = problem.target
     yield IterationReport("geodesics", message=f"preparing geodesics on {problem.source.name}")
-    source_oracle, samples, d_source, weights = _source_setup(problem, options, rng)
+    source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
+    source_oracle, samples, d_source, weights = _source_setup(problem, options, rng, source_oracle)
     yield IterationReport("sampling", n_points=len(samples), message=f"{len(samples)} source samples")
-    if target_oracle is None or target_oracle.mesh is not target:
-        target_oracle = GeodesicOracle(target, options.geodesics)
+    target_oracle = _reusable(target_oracle, target, options.geodesics)
 
     seeded = problem.seed_source is not None
     coarse = len(problem.seed_source) if seeded else options.coarse_points

@@ -33,7 +33,6 @@ import io
 import os
 import re
 import struct
-import tempfile
 import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -41,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .atomic import atomic_write
 from .errors import MeshError, MeshWarning
 from .mesh import TriMesh
 from .typed import BoolArray, FloatArray, IndexArray
@@ -1163,21 +1163,8 @@ def write_mesh(mesh: TriMesh, path: str | os.PathLike) -> None:
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    with atomic_write(path) as fh:
+        fh.write(data)
 
 
 def _rows(prefix: str, values: Iterable[Iterable[object]]) -> str:

@@ -94,6 +94,15 @@ def test_seeds_start_the_coarsest_level(figure_pair):
     np.testing.assert_allclose(first.initial.to_cartesian(target), target.vertices[ids])
 
 
+def test_given_oracles_are_reused(figure_pair):
+    source, target = figure_pair
+    src, tgt = GeodesicOracle(source, "fmm"), GeodesicOracle(target, "fmm")
+    steps = iter_match(GMDSProblem(source, target), GMDSOptions(**FAST), source_oracle=src, target_oracle=tgt)
+    for _ in steps:
+        pass
+    assert src.rows_computed >= FAST["n_samples"] and tgt.rows_computed > 0
+
+
 def test_runs_repeat_with_the_same_seed(figure_pair):
     source, target = figure_pair
     a = match(source, target, **FAST, seed=3)
@@ -127,7 +136,8 @@ def test_dense_map_covers_every_source_vertex(figure_pair):
     ("kwargs", "message"),
     [
         (dict(seeds=(np.array([1, 2]), np.array([3]))), "one target per source"),
-        (dict(seeds=(np.array([10**7]), np.array([3]))), "out of range"),
+        (dict(seeds=(np.array([1, 2, 10**7]), np.array([3, 4, 5]))), "out of range"),
+        (dict(seeds=(np.array([1, 2]), np.array([3, 4]))), "at least 3 pairs"),
         (dict(source_mask=np.ones(5, dtype=bool)), "entries"),
         (dict(n_samples=10**6), "vertices"),
     ],
