@@ -1,24 +1,35 @@
 """gmds_core: intrinsic correspondence between nonrigid surfaces by generalized MDS.
 
 Implements Bronstein, Bronstein and Kimmel, "Calculus of Nonrigid Surfaces for Geometry
-and Texture Manipulation" (IEEE TVCG 2007), Sections 2-4. Never imports a GUI toolkit.
+and Texture Manipulation" (IEEE TVCG 2007), Sections 2-4 (correspondence) and 5-6 (texture transfer, blending, ensembles). Never imports a GUI toolkit.
 
 >>> from gmds_core import read_mesh, match
 >>> corr = match(read_mesh("a.obj"), read_mesh("b.obj"), n_samples=200)  # doctest: +SKIP
 """
 
+from .blending import Blend, blend_pair, insert_frames
 from .correspondence import Correspondence, LevelRecord, load_correspondence
 from .errors import GMDSError, MeshError
 from .evaluation import ErrorReport, evaluate_map, geodesic_errors
 from .geodesics import GeodesicOracle, geodesic_matrix
 from .gmds import GMDSOptions, GMDSProblem, IterationReport, iter_match, match
 from .mesh import TriMesh
+from .ensemble import Ensemble, ShapeBasis, build_ensemble, corresponding_positions
+from .generated_textures import checkerboard, coordinate_colors, numbered_grid, projection_uv
+from .map_inversion import invert_dense_map
 from .mesh_io import read_mesh, write_mesh
+from .obj_export import write_textured_obj
+from .rigid_alignment import RigidTransform, fit_rigid
+from .sequence import PaintedFrame, SequenceReport, frames_in_folder, iter_texture_propagation, propagate_texture
+from .texture_images import read_texture, resample_texture, sample_texture, write_texture
+from .texture_transfer import carry_uv, carry_values, transfer_colors, transfer_texture, transfer_uv
 from .sampling import farthest_point_sampling
 from .surface_points import SurfacePoints
 
 __all__ = [
+    "Blend",
     "Correspondence",
+    "Ensemble",
     "ErrorReport",
     "GMDSError",
     "GMDSOptions",
@@ -27,15 +38,42 @@ __all__ = [
     "IterationReport",
     "LevelRecord",
     "MeshError",
+    "PaintedFrame",
+    "RigidTransform",
+    "SequenceReport",
+    "ShapeBasis",
     "SurfacePoints",
     "TriMesh",
+    "blend_pair",
+    "build_ensemble",
+    "carry_uv",
+    "carry_values",
+    "checkerboard",
+    "coordinate_colors",
+    "corresponding_positions",
     "evaluate_map",
     "farthest_point_sampling",
+    "fit_rigid",
+    "frames_in_folder",
     "geodesic_errors",
     "geodesic_matrix",
+    "insert_frames",
+    "invert_dense_map",
     "iter_match",
+    "iter_texture_propagation",
     "load_correspondence",
     "match",
+    "numbered_grid",
+    "projection_uv",
+    "propagate_texture",
     "read_mesh",
+    "read_texture",
+    "resample_texture",
+    "sample_texture",
+    "transfer_colors",
+    "transfer_texture",
+    "transfer_uv",
     "write_mesh",
+    "write_texture",
+    "write_textured_obj",
 ]

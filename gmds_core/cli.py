@@ -1,4 +1,4 @@
-"""The ``gmds`` command: match, evaluate, and the demo that the main job runs."""
+"""The ``gmds`` command: match, evaluate, the demo that the main job runs, and the calculus commands."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .calculus_commands import add_calculus_commands
 from .correspondence import load_correspondence
 from .errors import GMDSError
 from .evaluation import evaluate_map
@@ -191,6 +192,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--samples", type=int, default=200)
     d.add_argument("--levels", type=int, default=6)
     d.set_defaults(run=_cmd_demo)
+
+    add_calculus_commands(sub)
     return parser
 
 
