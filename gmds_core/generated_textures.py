@@ -113,7 +113,7 @@ def projection_uv(mesh: TriMesh, kind: str = "planar") -> tuple[FloatArray, Inde
         aspect ratio (front and back get the same texture). ``cylindrical``: u is the
         angle about the longest axis, v the position along it; triangles across the cut
         at angle pi get u beyond 1 (the texture repeats there), so no triangle spans
-        the whole image.
+        more than two thirds of the image (only triangles around the axis come close).
 
     Returns
     -------
@@ -133,13 +133,24 @@ def projection_uv(mesh: TriMesh, kind: str = "planar") -> tuple[FloatArray, Inde
         span = float(along.max() - along.min()) or 1.0
         u = (np.arctan2(local[:, 2], local[:, 1]) / (2 * np.pi)) + 0.5
         v = (along - along.min()) / span
-        corner_u = u[mesh.faces]  # (F, 3)
-        wraps = corner_u.max(axis=1) - corner_u.min(axis=1) > 0.5
-        corner_u = np.where(wraps[:, None] & (corner_u < 0.5), corner_u + 1.0, corner_u)
+        corner_u = _unwrapped(u[mesh.faces])
         corners = np.stack([corner_u, v[mesh.faces]], axis=2).reshape(-1, 2)
         uv, inverse = np.unique(corners, axis=0, return_inverse=True)
         return uv, inverse.reshape(-1, 3)
     raise GMDSError(f"unknown projection {kind!r}: use one of {', '.join(PROJECTIONS)}")
+
+
+def _unwrapped(corner_u: FloatArray) -> FloatArray:
+    """(F, 3) angles in turns, each triangle cut open at its largest gap on the circle."""
+    order = np.argsort(corner_u, axis=1)
+    u = np.take_along_axis(corner_u, order, axis=1)
+    gaps = np.column_stack([u[:, 1] - u[:, 0], u[:, 2] - u[:, 1], 1.0 - (u[:, 2] - u[:, 0])])
+    cut = np.argmax(gaps, axis=1)  # 2: no shift; 0: lift the smallest; 1: lift the two smallest
+    lift = np.arange(3)[None, :] <= cut[:, None]
+    u = np.where(lift & (cut[:, None] < 2), u + 1.0, u)
+    out = np.empty_like(u)
+    np.put_along_axis(out, order, u, axis=1)
+    return out
 
 
 def coordinate_colors(mesh: TriMesh) -> FloatArray:

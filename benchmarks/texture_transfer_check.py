@@ -1,0 +1,151 @@
+"""Texture transfer checked exactly on the faces: carried UVs against each file's own UVs.
+
+The ICT faces in ../shared/data/faces share one UV layout and one vertex order. Each
+expression E is matched into the neutral face N with the default solver options (plus
+``dense=True``); N's UVs are carried onto E's vertices through the computed dense map
+(alpha_E = alpha_N o phi) and compared with E's own UVs. The UV error of a vertex is the
+Euclidean distance between the two, reported as a share of the UV range (the larger side
+of the used UVs' bounding box). The results go into docs/calculus.md between markers.
+
+Usage (from the repository root)::
+
+    .venv/bin/python benchmarks/texture_transfer_check.py [--identities] [--cache DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from gmds_core import GMDSOptions, load_correspondence, match, read_mesh  # noqa: E402
+from gmds_core.texture_transfer import carry_uv  # noqa: E402
+
+FACES = ROOT / ".." / "shared" / "data" / "faces"
+EXPRESSIONS = ("browInnerUp_L", "cheekPuff_L", "eyeBlink_L", "jawOpen", "mouthPucker", "mouthSmile_L", "mouthSmile_R")
+IDENTITIES = ("identity000", "identity001")
+DOC = ROOT / "docs" / "calculus.md"
+START, END = "<!-- uv-check:start -->", "<!-- uv-check:end -->"
+
+
+def vertex_uv(mesh) -> np.ndarray:
+    """(M, 2): the UV of every vertex (the faces have one UV per vertex, no seams)."""
+    uv = np.full((mesh.n_vertices, 2), np.nan)
+    uv[mesh.faces.ravel()] = mesh.uv[mesh.face_uv.ravel()]
+    return uv
+
+
+def check(name: str, neutral, options: GMDSOptions, cache: Path | None) -> dict:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        expression = read_mesh(FACES / f"{name}.obj")
+    cached = cache / f"{name}_to_neutral.npz" if cache else None
+    start = time.perf_counter()
+    if cached and cached.is_file():
+        corr = load_correspondence(cached)
+    else:
+        corr = match(expression, neutral, options)
+        if cached:
+            corr.save(cached)
+    seconds = time.perf_counter() - start
+    carried = carry_uv(neutral, corr.dense)
+    own = vertex_uv(expression)
+    used = neutral.uv[np.unique(neutral.face_uv)]
+    uv_range = float(np.max(used.max(axis=0) - used.min(axis=0)))
+    err = np.linalg.norm(carried - own, axis=1) / uv_range
+    exact = float(np.mean(corr.dense.nearest_vertices(neutral) == np.arange(expression.n_vertices)))
+    # the map's own error: distance on the neutral face from phi(v) to vertex v (Euclidean, a lower
+    # bound of the geodesic one), over the square root of the area, to tell map error from transfer error
+    miss = np.linalg.norm(corr.dense.to_cartesian(neutral) - neutral.vertices, axis=1) / np.sqrt(neutral.area)
+    return {
+        "name": name, "median": float(np.median(err)), "p95": float(np.percentile(err, 95)),
+        "mean": float(err.mean()), "max": float(err.max()), "exact": exact, "seconds": seconds,
+        "map_error": float(np.median(miss)),
+    }
+
+
+def table(rows: list[dict]) -> str:
+    lines = [
+        "| mesh | median UV error | 95th percentile | mean | max | vertices mapped to themselves "
+        "| median map error / sqrt(area) | match time |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        verdict = "" if r["median"] < 0.01 else " (over 1%)"
+        lines.append(
+            f"| {r['name']} | {100 * r['median']:.3f}%{verdict} | {100 * r['p95']:.2f}% | {100 * r['mean']:.2f}% | "
+            f"{100 * r['max']:.1f}% | {100 * r['exact']:.1f}% | {r['map_error']:.4f} | {r['seconds']:.0f} s |"
+        )
+    return "\n".join(lines)
+
+
+def write_doc(text: str) -> None:
+    block = f"{START}\n{text}\n{END}"
+    if DOC.is_file() and START in DOC.read_text():
+        old = DOC.read_text()
+        new = old[: old.index(START)] + block + old[old.index(END) + len(END):]
+    else:
+        new = f"# Calculus of nonrigid surfaces\n\n{block}\n"
+    DOC.write_text(new)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--identities", action="store_true", help="also the two other faces (not isometric)")
+    parser.add_argument("--cache", type=Path, help="folder to keep the correspondences in")
+    args = parser.parse_args()
+    if not FACES.is_dir():
+        print(f"no data at {FACES}", file=sys.stderr)
+        return 1
+    if args.cache:
+        args.cache.mkdir(parents=True, exist_ok=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        neutral = read_mesh(FACES / "generic_neutral_mesh.obj")
+    options = GMDSOptions(dense=True)
+    names = EXPRESSIONS + (IDENTITIES if args.identities else ())
+    rows = []
+    for name in names:
+        rows.append(check(name, neutral, options, args.cache))
+        r = rows[-1]
+        print(f"{name}: median {100 * r['median']:.3f}%  p95 {100 * r['p95']:.2f}%  ({r['seconds']:.0f} s)", flush=True)
+    expr = [r for r in rows if r["name"] in EXPRESSIONS]
+    passed = all(r["median"] < 0.01 for r in expr)
+    text = (
+        "Each expression matched into generic_neutral_mesh with `GMDSOptions(dense=True)` (all other "
+        "options at their defaults: 200 samples, 6 levels, fast marching, automatic start), the neutral "
+        "face's UVs carried onto the expression's vertices through the computed dense map and compared "
+        "with the expression file's own UVs. Errors are Euclidean UV distances as a share of the UV "
+        f"range (the larger side of the used UVs' bounding box, {uv_range_text()}). Written by "
+        "`benchmarks/texture_transfer_check.py"
+        + (" --identities" if args.identities else "") + "`.\n\n"
+        + table(rows)
+        + f"\n\nRequirement (median under 1% of the UV range on all {len(expr)} expressions): "
+        + ("**met**." if passed else "**not met** (see the rows marked over 1%).")
+    )
+    if args.identities:
+        text += ("\n\nidentity000 and identity001 are other people's faces (not isometric to the neutral "
+                 "face); the same vertex id is the same anatomical point, so the check applies, "
+                 "but there is no requirement on them.")
+    write_doc(text)
+    print(f"{'PASS' if passed else 'FAIL'}: written to {DOC}")
+    return 0 if passed else 1
+
+
+def uv_range_text() -> str:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        neutral = read_mesh(FACES / "generic_neutral_mesh.obj")
+    used = neutral.uv[np.unique(neutral.face_uv)]
+    return f"{float(np.max(used.max(axis=0) - used.min(axis=0))):.4f}"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
