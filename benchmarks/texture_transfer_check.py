@@ -47,14 +47,17 @@ def check(name: str, neutral, options: GMDSOptions, cache: Path | None) -> dict:
         warnings.simplefilter("ignore")
         expression = read_mesh(FACES / f"{name}.obj")
     cached = cache / f"{name}_to_neutral.npz" if cache else None
-    start = time.perf_counter()
-    if cached and cached.is_file():
+    timing = cached.with_suffix(".seconds") if cached else None
+    if cached and cached.is_file() and timing.is_file():
         corr = load_correspondence(cached)
+        seconds = float(timing.read_text())  # measured when the match was computed
     else:
+        start = time.perf_counter()
         corr = match(expression, neutral, options)
+        seconds = time.perf_counter() - start
         if cached:
             corr.save(cached)
-    seconds = time.perf_counter() - start
+            timing.write_text(f"{seconds:.1f}\n")
     carried = carry_uv(neutral, corr.dense)
     own = vertex_uv(expression)
     used = neutral.uv[np.unique(neutral.face_uv)]

@@ -170,11 +170,7 @@ def _cmd_average(args) -> int:
             corresponding_positions(reference, m, _dense_map(reference, m, args)) for m in meshes[1:]
         ]
     else:
-        for m in meshes[1:]:
-            if m.n_vertices != reference.n_vertices:
-                raise GMDSError(f"{m.name} has {m.n_vertices} vertices but {reference.name} has "
-                                f"{reference.n_vertices}: pass --match to compute correspondences")
-        positions = [m.vertices for m in meshes]
+        positions = [_same_vertices(m, reference) for m in meshes]
     ensemble = build_ensemble(reference, positions)
     _write(ensemble.average_mesh(), out)
     print(f"average of {len(meshes)} shapes written to {out}")
