@@ -89,11 +89,9 @@ def render_row(meshes, images, labels, path: Path, view: str, size=(360, 420)) -
         plotter.add_mesh(poly, texture=texture, color=None if texture else "lightgray", smooth_shading=True,
                          ambient=0.25, diffuse=0.8, specular=0.05)
         plotter.add_text(label, font_size=10, color="black", position="upper_edge")
-        if view == "side":
-            plotter.view_yz(negative=False)
-        else:
-            plotter.view_xy()
-        plotter.camera.zoom(1.25)
+        # meshes are y up; the animals face along z (seen from their +x side), faces along +z
+        plotter.view_vector((1, 0, 0) if view == "side" else (0, 0, 1), viewup=(0, 1, 0))
+        plotter.camera.zoom(1.25 if view == "front" else 1.05)
     plotter.screenshot(str(path))
     plotter.close()
     print(f"wrote {path}", flush=True)
@@ -203,7 +201,7 @@ def virtual_makeup(frames: list[str], cache: Path) -> None:
     image = read_texture(DATA / "textures" / "texture_1.jpg")
     neutral = load(faces / "generic_neutral_mesh.obj")
     mask = lip_mask(neutral)
-    meshes, labels = [neutral], [f"reference ({int(mask.sum())} lip vertices masked)"]
+    meshes, labels = [neutral], [f"reference ({int(mask.sum())} lip vertices)"]
     for name in frames:
         key = cache / f"makeup_{name}.npz"
         frame = load(faces / f"{name}.obj")
