@@ -201,7 +201,7 @@ def _same_vertices(shape: TriMesh, reference: TriMesh) -> FloatArray:
 def _save_basis(basis, path: Path) -> None:
     import io
 
-    from .atomic_files import replace_file
+    from .atomic import replace_file
 
     buffer = io.BytesIO()
     np.savez_compressed(buffer, mean=basis.mean, components=basis.components, std=basis.std,

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_write
+from .atomic import replace_file
 from .errors import MeshError, MeshWarning
 from .mesh import TriMesh
 from .typed import BoolArray, FloatArray, IndexArray
@@ -1157,14 +1157,11 @@ def write_mesh(mesh: TriMesh, path: str | os.PathLike) -> None:
     if suffix == ".obj":
         _write_obj(mesh, path)
     elif suffix == ".off":
-        _atomic_write(path, _off_text(mesh).encode())
+        replace_file(path, _off_text(mesh).encode())
     else:
-        _atomic_write(path, _ply_bytes(mesh))
+        replace_file(path, _ply_bytes(mesh))
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    with atomic_write(path) as fh:
-        fh.write(data)
 
 
 def _rows(prefix: str, values: Iterable[Iterable[object]]) -> str:
@@ -1184,7 +1181,7 @@ def _write_obj(mesh: TriMesh, path: Path) -> None:
         text.append("".join("f %d/%d %d/%d %d/%d\n" % tuple(c) for c in corners))
     else:
         text.append("".join("f %d %d %d\n" % tuple(f) for f in (mesh.faces + 1).tolist()))
-    _atomic_write(path, "".join(text).encode())
+    replace_file(path, "".join(text).encode())
 
 
 def _write_texture_material(mesh: TriMesh, obj_path: Path) -> str | None:
@@ -1199,9 +1196,9 @@ def _write_texture_material(mesh: TriMesh, obj_path: Path) -> str | None:
     if target.exists() and not target.samefile(image) and target.read_bytes() != image.read_bytes():
         target = folder / f"{obj_path.stem}_texture{image.suffix}"
     if not (target.exists() and target.samefile(image)):
-        _atomic_write(target, image.read_bytes())
+        replace_file(target, image.read_bytes())
     mtl = obj_path.with_suffix(".mtl")
-    _atomic_write(mtl, f"# written by gmds_core\nnewmtl material_0\nKa 1 1 1\nKd 1 1 1\n"
+    replace_file(mtl, f"# written by gmds_core\nnewmtl material_0\nKa 1 1 1\nKd 1 1 1\n"
                        f"Ks 0 0 0\nmap_Kd {target.name}\n".encode())
     return mtl.name
 

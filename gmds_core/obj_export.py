@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic_files import replace_file
+from .atomic import replace_file
 from .errors import GMDSError
 from .mesh import TriMesh
 from .mesh_io import write_mesh
