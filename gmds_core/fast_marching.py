@@ -159,10 +159,7 @@ class FastMarchingSolver:
         self.mesh = mesh
         self._faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
         self._lengths = np.ascontiguousarray(np.sqrt(mesh.edge_lengths_sq), dtype=np.float64)
-        order = np.argsort(self._faces.ravel(), kind="stable")
-        counts = np.bincount(self._faces.ravel(), minlength=mesh.n_vertices)
-        self._vf_ptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-        self._vf_idx = (order // 3).astype(np.int64)
+        self._vf_ptr, self._vf_idx = mesh.vertex_faces
 
     def distances(self, sources: IndexArray, dtype=np.float32) -> FloatArray:
         """One row per source vertex.

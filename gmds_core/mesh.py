@@ -268,6 +268,21 @@ class TriMesh:
         return face, corner
 
     @cached_property
+    def vertex_faces(self) -> tuple[IndexArray, IndexArray]:
+        """The faces around each vertex, as compressed lists.
+
+        Returns
+        -------
+        offsets : (M + 1,) int
+            Faces of vertex v are ``faces[offsets[v]:offsets[v + 1]]``.
+        faces : (3 F,) int
+        """
+        flat = self.faces.ravel()
+        order = np.argsort(flat, kind="stable")
+        offsets = np.concatenate([[0], np.cumsum(np.bincount(flat, minlength=self.n_vertices))])
+        return offsets.astype(np.int64), (order // 3).astype(np.int64)
+
+    @cached_property
     def vertex_adjacency(self) -> sp.csr_matrix:
         """(M, M) sparse: edge lengths between adjacent vertices."""
         edges, _ = self.edge_face_counts
