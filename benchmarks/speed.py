@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gmds_core import GeodesicOracle, SurfacePoints, farthest_point_sampling, match, read_mesh
+from gmds_core import GeodesicOracle, GMDSOptions, SurfacePoints, farthest_point_sampling, match, read_mesh
 from gmds_core.objective import EmbeddingObjective
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "sumner"
@@ -71,11 +71,12 @@ def row_timing(n_rows: int = 200) -> dict[str, float]:
     return out
 
 
-def timed_match(source_path, target_path):
+def timed_match(source_path, target_path, **options):
+    """Wall-clock and CPU seconds of one automatic match (the CPU figure adds both threads)."""
     source, target = read_mesh(source_path), read_mesh(target_path)
-    start = time.perf_counter()
-    corr = match(source, target)
-    return time.perf_counter() - start, corr, source, target
+    start, cpu = time.perf_counter(), time.process_time()
+    corr = match(source, target, **options)
+    return time.perf_counter() - start, time.process_time() - cpu, corr, source, target
 
 
 def main() -> int:
@@ -91,10 +92,14 @@ def main() -> int:
         steady, moved = stress_timing()
         print(f"stress + gradient, N = 100: {1000 * steady:.2f} ms steady, {1000 * moved:.2f} ms with every "
               "point on a new triangle (medians of 200)")
-        seconds, corr, source, _ = timed_match(DATA / "horse-poses/horse-reference.obj", DATA / "horse-poses/horse-01.obj")
-        print(f"horse-reference -> horse-01 ({source.n_vertices} vertices), N = 200, 6 levels: {seconds:.1f} s")
+        horse = DATA / "horse-poses/horse-reference.obj", DATA / "horse-poses/horse-01.obj"
+        for levels in (6, GMDSOptions().levels):
+            seconds, cpu, corr, source, _ = timed_match(*horse, n_samples=200, levels=levels)
+            print(f"horse-reference -> horse-01 ({source.n_vertices} vertices), N = 200, {levels} levels: "
+                  f"{seconds:.1f} s wall, {cpu:.1f} s CPU")
     if not args.skip_camel:
-        seconds, corr, source, target = timed_match(DATA / "camel-poses/camel-reference.obj", DATA / "camel-poses/camel-01.obj")
+        seconds, _, corr, source, target = timed_match(DATA / "camel-poses/camel-reference.obj",
+                                                       DATA / "camel-poses/camel-01.obj")
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         full = 4 * target.n_vertices**2 / 1024**3
         print(f"camel-reference -> camel-01 ({source.n_vertices} vertices): {seconds:.1f} s, "

@@ -26,7 +26,7 @@ __all__ = ["add_calculus_commands"]
 def _add_solver_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("matching (when no --map is given)")
     g.add_argument("--samples", type=int, default=200)
-    g.add_argument("--levels", type=int, default=6)
+    g.add_argument("--levels", type=int, default=GMDSOptions.levels)
     g.add_argument("--iterations", type=int, default=100, help="iterations per level")
     g.add_argument("--geodesics", choices=GEODESIC_METHODS, default="fmm")
     g.add_argument("--seed", type=int, default=0, help="random seed")

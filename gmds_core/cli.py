@@ -165,7 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("target")
     m.add_argument("-o", "--output", required=True, help="result .npz")
     m.add_argument("--samples", type=int, default=200)
-    m.add_argument("--levels", type=int, default=6)
+    m.add_argument("--levels", type=int, default=GMDSOptions.levels)
     m.add_argument("--p", type=float, default=2.0, help="stress exponent; 'inf' for the max distortion")
     m.add_argument("--optimizer", choices=OPTIMIZERS, default="cg")
     m.add_argument("--iterations", type=int, default=100, help="iterations per level")

@@ -1,14 +1,19 @@
 """Does a map keep the surface's orientation, or is it a mirror image?
 
 Geodesic distances cannot tell a shape from its mirror image, so an intrinsic match of a
-left/right symmetric shape can come out flipped. A flip reverses the turning sense of every
-small triangle of points, which the outward normals of consistently oriented meshes show.
+left/right symmetric shape can come out flipped. A flip reverses the turning sense at every
+point: seen from the outward normal, the geodesic directions towards two neighbours turn
+one way on the source and the other way on a mirrored target. The directions are the
+gradients of the neighbours' distance fields on the point's triangle, so the test holds for
+sparse samples on bent limbs, where straight chords between points would not.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .distance_interpolation import vertex_point_distances
+from .geodesics import GeodesicOracle
 from .mesh import TriMesh
 from .surface_points import SurfacePoints
 from .typed import FloatArray, IndexArray
@@ -16,52 +21,71 @@ from .typed import FloatArray, IndexArray
 __all__ = ["orientation_agreement"]
 
 
-def _vertex_normals(mesh: TriMesh) -> FloatArray:
-    normals = np.zeros((mesh.n_vertices, 3))
-    weighted = mesh.face_normals * mesh.face_areas[:, None]
-    for corner in range(3):
-        np.add.at(normals, mesh.faces[:, corner], weighted)
-    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+def _turns(mesh: TriMesh, faces: IndexArray, corner_distances: FloatArray, j: IndexArray, k: IndexArray):
+    """Signed sine of the angle from the direction of neighbour j to that of k, at each point.
+
+    ``corner_distances[i, n, c]``: distance from neighbour n to corner c of point i's face.
+    """
+    grads = mesh.barycentric_gradients[faces]  # (N, 3 corners, 3 xyz)
+    rows = np.arange(len(faces))
+    g_j = np.einsum("nc,ncx->nx", corner_distances[rows, j], grads)
+    g_k = np.einsum("nc,ncx->nx", corner_distances[rows, k], grads)
+    cross = np.einsum("nx,nx->n", np.cross(g_j, g_k), mesh.face_normals[faces])
+    norms = np.linalg.norm(g_j, axis=1) * np.linalg.norm(g_k, axis=1)
+    return np.divide(cross, norms, out=np.zeros_like(cross), where=norms > 0)
 
 
 def orientation_agreement(
     source: TriMesh,
     source_vertices: IndexArray,
-    source_distances: FloatArray,
-    target: TriMesh,
+    source_rows: FloatArray,
+    target_oracle: GeodesicOracle,
     target_points: SurfacePoints,
+    neighbours: int = 4,
 ) -> float:
-    """Mean agreement of the turning sense of each point and its two nearest neighbours.
+    """Weighted agreement of the turning sense between source samples and their images.
 
     Parameters
     ----------
     source : TriMesh
     source_vertices : (N,) int
         Source samples, N >= 3.
-    source_distances : (N, N) float
-        Their geodesic distances (neighbours are taken on the source).
-    target : TriMesh
+    source_rows : (N, M_s) float
+        Geodesic distances from each sample to every source vertex.
+    target_oracle : GeodesicOracle
+        Target distances (rows of the images' corners are computed if missing).
     target_points : SurfacePoints
-        Their N images on the target.
+        The N images on the target.
+    neighbours : int
+        Nearest samples (on the source) whose pairs are compared at each point.
 
     Returns
     -------
     float
         In [-1, 1]: close to 1 for an orientation-preserving map, close to -1 for a mirror
-        image; meaningless when a mesh's faces are not consistently oriented.
+        image; meaningless when a mesh's faces are not consistently oriented. Each pair of
+        neighbours counts by how far from collinear its directions are on the source.
     """
     n = len(source_vertices)
     if n < 3:
         return 0.0
-    d = source_distances + np.diag(np.full(n, np.inf))
-    nearest = np.argsort(d, axis=1)[:, :2]
-    i, j, k = np.arange(n), nearest[:, 0], nearest[:, 1]
+    target = target_oracle.mesh
+    d = source_rows[:, source_vertices] + np.diag(np.full(n, np.inf))
+    nearest = np.argsort(d, axis=1)[:, : min(neighbours, n - 1)]
 
-    xs = source.vertices[source_vertices]
-    ns = _vertex_normals(source)[source_vertices]
-    turn_s = np.einsum("nx,nx->n", np.cross(xs[j] - xs[i], xs[k] - xs[i]), ns)
+    face_s = source.vertex_incident_face[0][source_vertices]
+    corners_s = source.faces[face_s]  # (N, 3)
+    dist_s = np.transpose(source_rows[:, corners_s], (1, 0, 2))  # (N points, N neighbours, 3)
+    corners_t = target.faces[target_points.faces]
+    dist_t = vertex_point_distances(target_oracle, target_points, corners_t.ravel())  # (N, 3N)
+    dist_t = np.transpose(dist_t.reshape(n, n, 3), (1, 0, 2))
 
-    xt = target_points.to_cartesian(target)
-    nt = target.face_normals[target_points.faces]
-    turn_t = np.einsum("nx,nx->n", np.cross(xt[j] - xt[i], xt[k] - xt[i]), nt)
-    return float(np.mean(np.sign(turn_s) * np.sign(turn_t)))
+    total = weight = 0.0
+    for a in range(nearest.shape[1]):
+        for b in range(a + 1, nearest.shape[1]):
+            j, k = nearest[:, a], nearest[:, b]
+            turn_s = _turns(source, face_s, dist_s, j, k)
+            turn_t = _turns(target, target_points.faces, dist_t, j, k)
+            total += float(np.sum(np.abs(turn_s) * np.sign(turn_s) * np.sign(turn_t)))
+            weight += float(np.sum(np.abs(turn_s)))
+    return total / weight if weight > 0 else 0.0
