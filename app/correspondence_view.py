@@ -12,6 +12,8 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 from scipy.spatial import cKDTree
 
+from gmds_core import GMDSError
+
 from .document import Document
 from .mesh_view import MeshView
 from .palette import HOVER_RGB, MASK_RGB, SURFACE_RGB, coordinate_colours, distinct_colours, scalar_colours
@@ -25,6 +27,7 @@ COLOUR_MODES = {
     "dense": "Dense map (colours carried target -> source)",
     "distortion": "Per-point distortion",
     "error": "Error against ground truth",
+    "texture": "Texture (carried target -> source)",
 }
 
 #: how strongly the mask tint covers the surface colour
@@ -62,6 +65,8 @@ class CorrespondenceView(QObject):
         self._base: dict[str, np.ndarray | None] = dict.fromkeys(views)
         self._dense_positions: np.ndarray | None = None
         self._dense_tree: cKDTree | None = None
+        #: gives the "texture" mode its colours (a TextureView); set by the window
+        self.texture = None
         document.mesh_changed.connect(lambda _role: self.refresh())
         document.result_changed.connect(self.refresh)
         document.mask_changed.connect(self._on_mask_changed)
@@ -90,6 +95,14 @@ class CorrespondenceView(QObject):
         if analysis is None:
             self.message.emit(f"{COLOUR_MODES[self.mode]}: computing patches and dense map...")
             return plain, ""
+        if self.mode == "texture":
+            if self.texture is None:
+                return plain, ""
+            try:
+                return self.texture.colours()
+            except GMDSError as exc:
+                self.message.emit(f"texture: {exc}")
+                return plain, ""
         n = len(result.source_vertices)
         src_lab, tgt_lab = analysis.source_labels, analysis.target_labels
         if self.mode == "patches":

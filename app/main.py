@@ -85,6 +85,12 @@ class ScriptedStart:
         def done() -> None:
             if self.args.level:
                 self.window.level_panel.set_level(self.args.level)
+            if self.args.texture and not self.window.calculus.show_texture(self.args.texture):
+                self.fail(self.window.last_error)
+            if self.args.blend is not None and self.window.calculus.set_blend_shown(True):
+                self.window.calculus.blend.set_lambda(self.args.blend)
+            elif self.args.blend is not None:
+                self.fail(self.window.last_error)
             if self.args.screenshot and not self.window.save_screenshot(self.args.screenshot):
                 self.fail(self.window.last_error)
             if self.args.quit_when_done:

@@ -28,6 +28,7 @@ from gmds_core import GMDSError, read_mesh
 from gmds_core.demo import ensure_demo_pair
 
 from .accuracy_panel import AccuracyPanel
+from .calculus_actions import CALCULUS_MENU, Calculus
 from .camera_link import CameraLink
 from .correspondence_view import COLOUR_MODES, CorrespondenceView
 from .document import ROLES, Document
@@ -102,6 +103,7 @@ class MainWindow(QMainWindow):
         self.progress = ProgressPanel()
         self.level_panel = LevelPanel(self.document, self.views)
         self.accuracy = AccuracyPanel(self.document)
+        self.calculus = Calculus(self)
         self._build_docks()
         self._build_actions()
         self._build_menus_and_toolbar()
@@ -126,7 +128,7 @@ class MainWindow(QMainWindow):
             ("Multiresolution levels", self.level_panel, Qt.DockWidgetArea.LeftDockWidgetArea),
             ("Accuracy", self.accuracy, Qt.DockWidgetArea.LeftDockWidgetArea),
             ("Progress and log", self.progress, Qt.DockWidgetArea.BottomDockWidgetArea),
-        ]
+        ] + self.calculus.docks()
         self.docks = {}
         for title, widget, area in docks:
             dock = QDockWidget(title, self)
@@ -134,6 +136,10 @@ class MainWindow(QMainWindow):
             dock.setWidget(widget)
             self.addDockWidget(area, dock)
             self.docks[title] = dock
+        calculus = [self.docks[title] for title, _w, _a in self.calculus.docks()]
+        for dock in calculus[1:]:
+            self.tabifyDockWidget(calculus[0], dock)
+        calculus[0].raise_()
         self.progress.setMinimumHeight(170)
 
     def _action(
@@ -238,6 +244,7 @@ class MainWindow(QMainWindow):
         )
         a("prev_level", "Previous Level", lambda: self.level_panel.step(-1), ["PgUp", ","])
         a("next_level", "Next Level", lambda: self.level_panel.step(+1), ["PgDown", "."])
+        self.calculus.build_actions()
         a("shortcuts", "&Keyboard Shortcuts", self._show_shortcuts, ["F1"])
         a("about", "&About", self._show_about)
         self.actions["show_levels"].setChecked(True)
@@ -291,6 +298,7 @@ class MainWindow(QMainWindow):
                 "-",
                 "docks",
             ],
+            "&Calculus": list(CALCULUS_MENU),
             "&Help": ["shortcuts", "about"],
         }
         for title, names in menus.items():
@@ -345,6 +353,7 @@ class MainWindow(QMainWindow):
         tools.addAction(self.actions["cancel"])
         tools.addAction(self.actions["undo"])
         tools.addAction(self.actions["redo"])
+        self.addToolBar(self.calculus.toolbar())
 
     def _build_status_bar(self) -> None:
         self.status_meshes = QLabel()
@@ -665,6 +674,10 @@ class MainWindow(QMainWindow):
 
     def _on_job_finished(self, job) -> None:
         self.progress.finish("done")
+        self._last_outcome = "finished"
+        if job.kind == "sequence":
+            self.calculus.sequence_ended(job, "finished")
+            return
         if job.kind == "solve":
             corr = job.correspondence
             self.document.set_result(corr, job.analysis)
@@ -695,6 +708,8 @@ class MainWindow(QMainWindow):
         self.progress.log(f"{job.kind} cancelled; the last good state is kept")
         self._keep_last_good_state(job)
         self._last_outcome = "cancelled"
+        if job.kind == "sequence":
+            self.calculus.sequence_ended(job, "cancelled")
 
     def _on_job_failed(self, job, exc, details: str) -> None:
         self.progress.finish("failed")
@@ -702,6 +717,8 @@ class MainWindow(QMainWindow):
         text = str(exc) if isinstance(exc, GMDSError) else f"{type(exc).__name__}: {exc}"
         self.show_error("The solver stopped with an error", text, details)
         self._last_outcome = "failed"
+        if job.kind == "sequence":
+            self.calculus.sequence_ended(job, "failed")
 
     def _on_idle(self) -> None:
         self.actions["cancel"].setEnabled(False)
@@ -712,6 +729,7 @@ class MainWindow(QMainWindow):
     def set_colour_mode(self, mode: str) -> None:
         """Colour both surfaces by shape, patches, dense map, distortion or error."""
         self.colours.set_mode(mode)
+        self.calculus.blend.redraw()
         self.actions[f"mode_{mode}"].setChecked(True)
         index = self.mode_combo.findData(mode)
         if self.mode_combo.currentIndex() != index:
@@ -909,6 +927,7 @@ class MainWindow(QMainWindow):
         self.runner.cancel()
         if not self.runner.wait(60000):
             self.progress.log("the worker did not stop in time")
-        for view in self.views.values():
+        self.calculus.sequence.set_playing(False)
+        for view in (*self.views.values(), self.calculus.sequence.view):
             view.close_plotter()
         super().closeEvent(event)

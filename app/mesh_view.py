@@ -9,6 +9,8 @@ nearest corner of the hit triangle.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pyvista as pv
 from PySide6.QtCore import QEvent, QObject, QPoint, Qt, Signal
@@ -21,7 +23,7 @@ from vtkmodules.vtkCommonDataModel import vtkStaticCellLocator
 from gmds_core import TriMesh
 
 from .palette import BACKGROUND
-from .polydata import cross_segments, mesh_polydata
+from .polydata import cross_segments, mesh_polydata, vertex_normals
 
 __all__ = ["OVERLAY_LIFT", "MeshView", "Overlay"]
 
@@ -151,6 +153,38 @@ class MeshView(QWidget):
         self.poly.GetPointData().GetArray("rgb").Modified()
         self.render()
 
+    def set_positions(self, vertices: np.ndarray | None = None, title: str | None = None) -> None:
+        """Move the surface's vertices in place (a blend, an ensemble shape); None restores the mesh.
+
+        Parameters
+        ----------
+        vertices : (M, 3) float, optional
+            New positions of the shown mesh's vertices (same order); picking follows them.
+        title : str, optional
+            Replaces the view's title line.
+        """
+        if self.poly is None:
+            return
+        shown = self.mesh.vertices if vertices is None else np.asarray(vertices, dtype=np.float64)
+        if shown.shape != (self.mesh.n_vertices, 3):
+            raise ValueError(f"{shown.shape} positions for a mesh of {self.mesh.n_vertices} vertices")
+        self.poly.points[:] = shown
+        self.poly.GetPoints().Modified()
+        self.poly.point_data["Normals"][:] = vertex_normals(replace(self.mesh, vertices=shown))
+        self.poly.GetPointData().GetArray("Normals").Modified()
+        self._tree = cKDTree(shown)
+        self._locator.SetDataSet(self.poly)
+        self._locator.BuildLocator()
+        if title is not None:
+            self.set_text("title", title, "upper_left", 11)
+        self.render()
+
+    def positions(self) -> np.ndarray:
+        """(M, 3) float: a copy of the vertex positions the surface actor draws now."""
+        if self._surface is None:
+            return np.zeros((0, 3))
+        return np.array(self._surface.GetMapper().GetInput().GetPoints().GetData())
+
     def colours(self) -> np.ndarray:
         """(M, 3) uint8: a copy of the current surface colours."""
         return np.array(self._rgb) if self._rgb is not None else np.zeros((0, 3), np.uint8)
@@ -257,6 +291,15 @@ class MeshView(QWidget):
         self.plotter.remove_actor(name + "_labels", render=False)
         if render:
             self.render()
+
+    def set_overlays_visible(self, visible: bool) -> None:
+        """Show or hide every overlay (markers of the mesh's own positions, off a moved shape)."""
+        for name in self._overlays:
+            for actor_name in (name, name + "_labels"):
+                actor = self.plotter.actors.get(actor_name)
+                if actor is not None:
+                    actor.SetVisibility(visible)
+        self.render()
 
     def has_overlay(self, name: str) -> bool:
         """Whether an overlay of that name is shown."""

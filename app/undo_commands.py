@@ -8,7 +8,7 @@ from PySide6.QtGui import QUndoCommand
 from .document import Document
 from .seeds import SeedPairs
 
-__all__ = ["MaskEdit", "SeedEdit"]
+__all__ = ["EnsembleEdit", "MaskEdit", "SeedEdit"]
 
 
 class SeedEdit(QUndoCommand):
@@ -54,3 +54,24 @@ class MaskEdit(QUndoCommand):
 
     def undo(self) -> None:
         self._document.set_mask(self._before)
+
+
+class EnsembleEdit(QUndoCommand):
+    """Replace the ensemble's entries (add, remove, clear); undo restores them.
+
+    Parameters
+    ----------
+    shapes : EnsembleShapes
+    before, after : tuple of (str, (M, 3) float)
+    text : str
+    """
+
+    def __init__(self, shapes, before, after, text: str) -> None:
+        super().__init__(text)
+        self._shapes, self._before, self._after = shapes, tuple(before), tuple(after)
+
+    def redo(self) -> None:
+        self._shapes.set_entries(self._after)
+
+    def undo(self) -> None:
+        self._shapes.set_entries(self._before)

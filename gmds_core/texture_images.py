@@ -17,7 +17,14 @@ from .errors import GMDSError
 from .mesh import TriMesh
 from .typed import BoolArray, FloatArray, IndexArray
 
-__all__ = ["bake_texture", "read_texture", "resample_texture", "sample_texture", "write_texture"]
+__all__ = [
+    "bake_texture",
+    "read_texture",
+    "resample_texture",
+    "sample_texture",
+    "vertex_texture_colors",
+    "write_texture",
+]
 
 
 def read_texture(path: str | os.PathLike) -> FloatArray:
@@ -174,3 +181,29 @@ def resample_texture(
     uv_image, covered = bake_texture(layout, carried.uv[carried.face_uv], size)
     flat = sample_texture(image, uv_image.reshape(-1, 2)).reshape(size, size, -1)
     return np.where(covered[:, :, None], flat, 0.0), covered
+
+
+def vertex_texture_colors(mesh: TriMesh, image: FloatArray) -> FloatArray:
+    """Per-vertex colours of a textured mesh: the texture sampled at each face corner, averaged.
+
+    A display of vertex colours shows a texture only down to the vertex spacing; averaging
+    the colours of a vertex's corners (not their UVs) keeps seam vertices from taking the
+    colour of a point between two charts.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        M vertices, with ``uv`` and ``face_uv``.
+    image : (H, W, 3) float in [0, 1]
+
+    Returns
+    -------
+    (M, 3) float in [0, 1]
+    """
+    if not mesh.has_uv:
+        raise GMDSError(f"{mesh.name} has no texture coordinates to sample the image at")
+    corner_rgb = sample_texture(np.asarray(image, dtype=np.float64), mesh.uv[mesh.face_uv.ravel()])
+    total = np.zeros((mesh.n_vertices, corner_rgb.shape[1]))
+    np.add.at(total, mesh.faces.ravel(), corner_rgb)
+    count = np.bincount(mesh.faces.ravel(), minlength=mesh.n_vertices)[:, None]
+    return np.clip(np.divide(total, count, out=np.zeros_like(total), where=count > 0), 0.0, 1.0)

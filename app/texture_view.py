@@ -1,0 +1,182 @@
+"""Texture transfer in the viewer: the target's texture carried onto the source through the dense map.
+
+The texture lent is the target's own (UVs and image), a generated numbered grid or
+checkerboard (on the target's UVs, or a projection when it has none), or coordinate colours.
+Both views show it as vertex colours: the texture sampled at every face corner and averaged
+per vertex (``vertex_texture_colors``), so the view needs no second, UV-split copy of the mesh
+and picking keeps working. Pure numerics here are cheap (a few hundred ms at 20k vertices) and
+run on the GUI thread; the dense map itself comes from the worker's analysis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from PySide6.QtCore import QObject, Signal
+
+from gmds_core import GMDSError, SurfacePoints, TriMesh
+from gmds_core.generated_textures import coordinate_colors, generated_texture, projection_uv
+from gmds_core.texture_images import read_texture, vertex_texture_colors
+from gmds_core.texture_transfer import transfer_colors, transfer_texture
+
+from .document import Document
+
+__all__ = ["GENERATED_SIZE", "TEXTURE_KINDS", "Painted", "TexturedPair", "TextureView", "carry_texture", "paint"]
+
+#: texture choices and their menu names
+TEXTURE_KINDS = {
+    "own": "Target's Own Texture",
+    "grid": "Numbered Grid",
+    "checker": "Checkerboard",
+    "coords": "Coordinate Colours",
+}
+#: width and height of generated images (a 10 x 10 grid keeps its numbers readable)
+GENERATED_SIZE = 512
+
+
+def to_rgb8(colours: np.ndarray) -> np.ndarray:
+    """(M, 3) uint8 from colours in [0, 1]."""
+    return np.clip(np.rint(np.asarray(colours) * 255.0), 0, 255).astype(np.uint8)
+
+
+@dataclass(frozen=True, eq=False)
+class Painted:
+    """A mesh ready to lend a texture.
+
+    Attributes
+    ----------
+    mesh : TriMesh
+        With UVs (its own or projected), or the mesh as given for coordinate colours.
+    image : (H, W, 3) float or None
+        The texture image; None for coordinate colours.
+    colours : (M, 3) float in [0, 1]
+        What the view shows: the image sampled at the vertices, or the coordinate colours.
+    """
+
+    mesh: TriMesh
+    image: np.ndarray | None
+    colours: np.ndarray
+
+
+def paint(mesh: TriMesh, kind: str, projection: str = "cylindrical") -> Painted:
+    """Give a mesh the texture ``kind`` (a key of :data:`TEXTURE_KINDS`).
+
+    Raises
+    ------
+    GMDSError
+        ``"own"`` for a mesh without UVs or without an image.
+    """
+    if kind == "coords":
+        return Painted(mesh, None, coordinate_colors(mesh))
+    if kind == "own":
+        if not mesh.has_uv or mesh.texture_path is None:
+            raise GMDSError(
+                f"{mesh.name} has no texture of its own (no UVs or no image): choose a numbered grid, "
+                "a checkerboard or coordinate colours"
+            )
+        image = read_texture(mesh.texture_path)
+    elif kind in ("grid", "checker"):
+        image = generated_texture(kind, GENERATED_SIZE)
+        if not mesh.has_uv:
+            uv, face_uv = projection_uv(mesh, projection)
+            mesh = replace(mesh, uv=uv, face_uv=face_uv, texture_path=None)
+    else:
+        raise GMDSError(f"unknown texture {kind!r}: use one of {', '.join(TEXTURE_KINDS)}")
+    return Painted(mesh, image, vertex_texture_colors(mesh, image))
+
+
+@dataclass(frozen=True, eq=False)
+class TexturedPair:
+    """The target's texture and its copy on the source.
+
+    Attributes
+    ----------
+    kind : str
+    target : Painted
+    source : Painted
+        The source with UVs carried through the map (same image), or carried colours.
+    """
+
+    kind: str
+    target: Painted
+    source: Painted
+
+
+def carry_texture(source: TriMesh, target: TriMesh, dense: SurfacePoints, kind: str) -> TexturedPair:
+    """alpha_S = alpha_Q o phi: paint the target with ``kind`` and carry it onto the source.
+
+    Parameters
+    ----------
+    source : TriMesh
+        M_s vertices.
+    target : TriMesh
+    dense : SurfacePoints
+        Image on ``target`` of every source vertex.
+    kind : str
+    """
+    lent = paint(target, kind)
+    if lent.image is None:
+        carried = Painted(source, None, transfer_colors(source, target, dense, lent.colours))
+    else:
+        mesh = transfer_texture(source, lent.mesh, dense)
+        carried = Painted(mesh, lent.image, vertex_texture_colors(mesh, lent.image))
+    return TexturedPair(kind, lent, carried)
+
+
+class TextureView(QObject):
+    """The texture chosen for the pair, carried through the current dense map on demand.
+
+    Parameters
+    ----------
+    document : Document
+
+    Signals
+    -------
+    changed()
+        The texture choice changed.
+    """
+
+    changed = Signal()
+
+    def __init__(self, document: Document) -> None:
+        super().__init__()
+        self._doc = document
+        self.kind = "grid"
+        self._cache: tuple[tuple, TexturedPair] | None = None
+
+    def set_kind(self, kind: str) -> None:
+        """Choose the texture (a key of :data:`TEXTURE_KINDS`)."""
+        if kind not in TEXTURE_KINDS:
+            raise ValueError(f"unknown texture {kind!r}")
+        self.kind = kind
+        self.changed.emit()
+
+    def dense(self) -> SurfacePoints | None:
+        """The dense map source -> target of the current result, or None."""
+        analysis = self._doc.analysis
+        return analysis.dense if analysis is not None else None
+
+    def pair(self) -> TexturedPair:
+        """The textured pair for the current meshes, map and choice (cached).
+
+        Raises
+        ------
+        GMDSError
+            Without meshes or a dense map, or when the chosen texture cannot be had.
+        """
+        source, target, dense = self._doc.mesh("source"), self._doc.mesh("target"), self.dense()
+        if source is None or target is None:
+            raise GMDSError("open a source and a target mesh first (File > Open)")
+        if dense is None:
+            raise GMDSError("texture transfer needs the dense map of a result: press Run (F5) and wait for it")
+        key = (self.kind, id(source), id(target), id(dense))
+        if self._cache is None or self._cache[0] != key:
+            self._cache = (key, carry_texture(source, target, dense, self.kind))
+        return self._cache[1]
+
+    def colours(self) -> tuple[dict[str, np.ndarray], str]:
+        """Colours of both views (uint8) and a legend line, for the "texture" colour mode."""
+        pair = self.pair()
+        legend = f"{TEXTURE_KINDS[pair.kind].lower()} of the target carried to the source"
+        return {"source": to_rgb8(pair.source.colours), "target": to_rgb8(pair.target.colours)}, legend
