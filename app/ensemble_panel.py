@@ -202,7 +202,7 @@ class EnsemblePanel(QWidget):
         std = self.shapes.basis().std if names else np.zeros(0)
         explained = self.shapes.basis().explained if names else np.zeros(0)
         for i, (label, slider) in enumerate(zip(self.pca_labels, self.pca_sliders, strict=True)):
-            usable = i < len(std) and std[i] > 0
+            usable = bool(i < len(std) and std[i] > 1e-12)
             slider.setEnabled(usable)
             label.setText(f"PC {i + 1} ({explained[i]:.0%})" if usable else f"PC {i + 1} (none)")
         if self._display.owner == OWNER or self.mode != "none":

@@ -921,6 +921,14 @@ class MainWindow(QMainWindow):
             "Calculus of Nonrigid Surfaces for Geometry and Texture Manipulation (TVCG 2007).",
         )
 
+    def showEvent(self, event) -> None:  # noqa: N802 (Qt API)
+        """On the first show, give the calculus docks a narrow column (the views get the rest)."""
+        super().showEvent(event)
+        if not getattr(self, "_docks_sized", False):
+            self._docks_sized = True
+            first = self.docks[self.calculus.docks()[0][0]]
+            self.resizeDocks([first], [340], Qt.Orientation.Horizontal)
+
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt API)
         """Stop the worker, then release the render windows."""
         self.runner.drop_queued()

@@ -168,8 +168,8 @@ class MeshView(QWidget):
         shown = self.mesh.vertices if vertices is None else np.asarray(vertices, dtype=np.float64)
         if shown.shape != (self.mesh.n_vertices, 3):
             raise ValueError(f"{shown.shape} positions for a mesh of {self.mesh.n_vertices} vertices")
-        self.poly.points[:] = shown
-        self.poly.GetPoints().Modified()
+        # a fresh array: the polydata's first points share memory with the (read-only) mesh
+        self.poly.points = np.array(shown, dtype=np.float64)
         self.poly.point_data["Normals"][:] = vertex_normals(replace(self.mesh, vertices=shown))
         self.poly.GetPointData().GetArray("Normals").Modified()
         self._tree = cKDTree(shown)
