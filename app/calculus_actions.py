@@ -40,7 +40,13 @@ CALCULUS_MENU = (
     [f"texture_{kind}" for kind in TEXTURE_KINDS]
     + ["export_textured_source", "export_textured_target", "-"]
     + ["show_blend", "lambda_up", "lambda_down", "export_blend_mesh", "export_morph_gif", "-"]
-    + ["ensemble_add_target", "ensemble_add_source", "ensemble_add_files", "ensemble_remove", "ensemble_clear"]
+    + [
+        "ensemble_add_target",
+        "ensemble_add_source",
+        "ensemble_add_files",
+        "ensemble_remove",
+        "ensemble_clear",
+    ]
     + ["ensemble_average", "ensemble_caricature", "ensemble_export", "-"]
     + ["sequence_paint", "sequence_play", "sequence_prev", "sequence_next"]
     + ["sequence_export_frames", "sequence_export_gif"]
@@ -107,28 +113,70 @@ class Calculus(QObject):
             )
             self.texture_group.addAction(action)
         self.w.actions[f"texture_{self.texture.kind}"].setChecked(True)
-        a("export_textured_source", "Export Textured Source (OBJ)…", self._ask_export_textured_source, ["Ctrl+Shift+T"])
-        a("export_textured_target", "Export Textured Target (OBJ)…", self._ask_export_textured_target, ["Ctrl+Alt+T"])
+        a(
+            "export_textured_source",
+            "Export Textured Source (OBJ)…",
+            self._ask_export_textured_source,
+            ["Ctrl+Shift+T"],
+        )
+        a(
+            "export_textured_target",
+            "Export Textured Target (OBJ)…",
+            self._ask_export_textured_target,
+            ["Ctrl+Alt+T"],
+        )
         a("show_blend", "Show &Blend on the Source View", self.set_blend_shown, ["Ctrl+B"], checkable=True)
         blend.show_box.toggled.connect(self.w.actions["show_blend"].setChecked)
         a("lambda_up", "Lambda + 0.1", lambda: self._step_lambda(+0.1), ["Ctrl+Right"])
         a("lambda_down", "Lambda − 0.1", lambda: self._step_lambda(-0.1), ["Ctrl+Left"])
         a("export_blend_mesh", "Export Blended Mesh (OBJ)…", self._ask_export_blend_mesh, ["Ctrl+Alt+E"])
         a("export_morph_gif", "Export Morph Animation (GIF)…", self._ask_export_morph_gif, ["Ctrl+Alt+G"])
-        a("ensemble_add_target", "Ensemble: Add Target (through the map)", self.add_target_to_ensemble, ["Ctrl+Shift+A"])
+        a(
+            "ensemble_add_target",
+            "Ensemble: Add Target (through the map)",
+            self.add_target_to_ensemble,
+            ["Ctrl+Shift+A"],
+        )
         a("ensemble_add_source", "Ensemble: Add Source", self.add_source_to_ensemble, ["Ctrl+Alt+A"])
         a("ensemble_add_files", "Ensemble: Add Meshes…", self._ask_add_files, ["Ctrl+Alt+F"])
         a("ensemble_remove", "Ensemble: Remove Selected", self.remove_from_ensemble, ["Ctrl+Alt+Backspace"])
         a("ensemble_clear", "Ensemble: Clear", self.clear_ensemble, ["Ctrl+Alt+K"])
-        a("ensemble_average", "Ensemble: Show Average", lambda: self.show_ensemble("average"), ["Ctrl+Shift+U"])
-        a("ensemble_caricature", "Ensemble: Show Caricature", lambda: self.show_ensemble("caricature"), ["Ctrl+Shift+K"])
-        a("ensemble_export", "Ensemble: Export Shown Shape (OBJ)…", self._ask_export_ensemble_shape, ["Ctrl+Alt+X"])
-        a("sequence_paint", "&Paint a Sequence (folder of frames)…", self._ask_paint_sequence, ["Ctrl+Shift+P"])
+        a(
+            "ensemble_average",
+            "Ensemble: Show Average",
+            lambda: self.show_ensemble("average"),
+            ["Ctrl+Shift+U"],
+        )
+        a(
+            "ensemble_caricature",
+            "Ensemble: Show Caricature",
+            lambda: self.show_ensemble("caricature"),
+            ["Ctrl+Shift+K"],
+        )
+        a(
+            "ensemble_export",
+            "Ensemble: Export Shown Shape (OBJ)…",
+            self._ask_export_ensemble_shape,
+            ["Ctrl+Alt+X"],
+        )
+        a(
+            "sequence_paint",
+            "&Paint a Sequence (folder of frames)…",
+            self._ask_paint_sequence,
+            ["Ctrl+Shift+P"],
+        )
         a("sequence_play", "Play / Pause the Sequence", lambda: seq.set_playing(not seq.playing), ["P"])
         a("sequence_prev", "Previous Frame", lambda: seq.step(-1), ["Alt+Left"])
         a("sequence_next", "Next Frame", lambda: seq.step(+1), ["Alt+Right"])
-        a("sequence_export_frames", "Export Sequence Frames (OBJ)…", self._ask_export_frames, ["Ctrl+Alt+S"])
-        a("sequence_export_gif", "Export Sequence Animation (GIF)…", self._ask_export_sequence_gif, ["Ctrl+Alt+V"])
+        a(
+            "sequence_export_frames", "Export Sequence Frames (OBJ)…", self._ask_export_frames, ["Ctrl+Alt+S"]
+        )
+        a(
+            "sequence_export_gif",
+            "Export Sequence Animation (GIF)…",
+            self._ask_export_sequence_gif,
+            ["Ctrl+Alt+V"],
+        )
 
     def toolbar(self) -> QToolBar:
         """A toolbar with the texture choice and the blend switch."""
@@ -190,10 +238,20 @@ class Calculus(QObject):
         return True
 
     def _ask_export_textured_source(self) -> None:
-        self._ask_save("Export textured source", "source_textured.obj", OBJ_FILTER, lambda p: self.export_textured("source", p))
+        self._ask_save(
+            "Export textured source",
+            "source_textured.obj",
+            OBJ_FILTER,
+            lambda p: self.export_textured("source", p),
+        )
 
     def _ask_export_textured_target(self) -> None:
-        self._ask_save("Export textured target", "target_textured.obj", OBJ_FILTER, lambda p: self.export_textured("target", p))
+        self._ask_save(
+            "Export textured target",
+            "target_textured.obj",
+            OBJ_FILTER,
+            lambda p: self.export_textured("target", p),
+        )
 
     # ---------------------------------------------------------------- blend
     def set_blend_shown(self, shown: bool) -> bool:
@@ -218,7 +276,9 @@ class Calculus(QObject):
         """Write the blend at the current lambda (source faces and UVs; blended colours if any)."""
         try:
             blend = self.blend.blend()
-            mesh = replace(blend.mesh(self.blend.lam), texture_path=self.w.document.mesh("source").texture_path)
+            mesh = replace(
+                blend.mesh(self.blend.lam), texture_path=self.w.document.mesh("source").texture_path
+            )
             write_textured_obj(mesh, path, vertex_colors=blend.colors(self.blend.lam))
         except (GMDSError, OSError) as exc:
             self.w.show_error("Cannot export the blend", f"{path}: {exc}")
@@ -253,7 +313,9 @@ class Calculus(QObject):
         return True
 
     def _ask_export_blend_mesh(self) -> None:
-        self._ask_save("Export blended mesh", f"blend_{self.blend.lam:.2f}.obj", OBJ_FILTER, self.export_blend_mesh)
+        self._ask_save(
+            "Export blended mesh", f"blend_{self.blend.lam:.2f}.obj", OBJ_FILTER, self.export_blend_mesh
+        )
 
     def _ask_export_morph_gif(self) -> None:
         self._ask_save("Export morph animation", "morph.gif", GIF_FILTER, self.export_morph_gif)
@@ -275,9 +337,15 @@ class Calculus(QObject):
 
     def add_target_to_ensemble(self) -> bool:
         """Add the target, carried onto the source's vertices through the dense map."""
-        source, target, dense = self.w.document.mesh("source"), self.w.document.mesh("target"), self.texture.dense()
+        source, target, dense = (
+            self.w.document.mesh("source"),
+            self.w.document.mesh("target"),
+            self.texture.dense(),
+        )
         if source is None or target is None or dense is None:
-            self.w.show_error("Cannot add the target", "it is added through the dense map: press Run (F5) first")
+            self.w.show_error(
+                "Cannot add the target", "it is added through the dense map: press Run (F5) first"
+            )
             return False
         return self.add_to_ensemble(target.name, corresponding_positions(source, target, dense))
 
@@ -310,7 +378,9 @@ class Calculus(QObject):
             self.w.show_message("ensemble: select a shape in the list first")
             return
         entries = self.shapes.entries
-        self._edit_ensemble(entries[:index] + entries[index + 1 :], f"remove {entries[index][0]} from the ensemble")
+        self._edit_ensemble(
+            entries[:index] + entries[index + 1 :], f"remove {entries[index][0]} from the ensemble"
+        )
 
     def clear_ensemble(self) -> None:
         """Remove every shape (undoable)."""
@@ -346,7 +416,12 @@ class Calculus(QObject):
             self.add_files_to_ensemble(paths)
 
     def _ask_export_ensemble_shape(self) -> None:
-        self._ask_save("Export ensemble shape", f"ensemble_{self.ensemble.mode}.obj", OBJ_FILTER, self.export_ensemble_shape)
+        self._ask_save(
+            "Export ensemble shape",
+            f"ensemble_{self.ensemble.mode}.obj",
+            OBJ_FILTER,
+            self.export_ensemble_shape,
+        )
 
     # ------------------------------------------------------------- sequence
     def paint_sequence(self, frames) -> bool:
@@ -370,11 +445,16 @@ class Calculus(QObject):
             self.w.show_error("Cannot paint the sequence", str(exc))
             return False
         if self.w.runner.busy:
-            self.w.show_error("Cannot paint the sequence", "a job is running: wait for it or cancel it (Shift+F5)")
+            self.w.show_error(
+                "Cannot paint the sequence", "a job is running: wait for it or cancel it (Shift+F5)"
+            )
             return False
         self.sequence_image = reference.image
         self.w.runner.start(SequenceJob(reference, frames, options, doc.mask))
-        self.w.progress.log(f"sequence: painting {len(frames)} frames with the {TEXTURE_KINDS[self.texture.kind].lower()} of {source.name}")
+        self.w.progress.log(
+            f"sequence: painting {len(frames)} frames with the "
+            f"{TEXTURE_KINDS[self.texture.kind].lower()} of {source.name}"
+        )
         return True
 
     def sequence_ended(self, job, outcome: str) -> None:
@@ -423,7 +503,9 @@ class Calculus(QObject):
         return self._write_gif(path, frames, round(1000 / seq.fps.value()), "sequence")
 
     def _ask_paint_sequence(self) -> None:
-        folder = QFileDialog.getExistingDirectory(self.w, "Folder of frames to paint with the source's texture")
+        folder = QFileDialog.getExistingDirectory(
+            self.w, "Folder of frames to paint with the source's texture"
+        )
         if folder:
             self.paint_sequence(folder)
 
@@ -447,5 +529,7 @@ class Calculus(QObject):
             lost = len(self.shapes.entries)
             self.shapes.set_reference(self.w.document.mesh("source"))
             if lost:
-                self.w.progress.log(f"ensemble: {lost} shapes dropped (they lived on the previous source's vertices)")
+                self.w.progress.log(
+                    f"ensemble: {lost} shapes dropped (they lived on the previous source's vertices)"
+                )
         self.blend.set_shown(False)

@@ -22,7 +22,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--samples", type=int, help="samples at the finest level")
     parser.add_argument("--levels", type=int, help="multiresolution levels")
     parser.add_argument(
-        "--colour", choices=("shape", "patches", "dense", "distortion", "error", "texture"), help="colour mode to show"
+        "--colour",
+        choices=("shape", "patches", "dense", "distortion", "error", "texture"),
+        help="colour mode to show",
     )
     parser.add_argument(
         "--texture",
@@ -30,7 +32,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="after the run, carry this texture of the target onto the source (both views show it)",
     )
     parser.add_argument(
-        "--blend", type=float, metavar="LAMBDA", help="after the run, show the blend (eq. 8) at this lambda (-1..2)"
+        "--blend",
+        type=float,
+        metavar="LAMBDA",
+        help="after the run, show the blend (eq. 8) at this lambda (-1..2)",
     )
     parser.add_argument(
         "--level", type=int, help="multiresolution level to show after the run (1 = coarsest)"

@@ -31,7 +31,12 @@ __all__ = ["PCA_SLIDERS", "SHOW_MODES", "EnsemblePanel"]
 #: principal components that get a slider
 PCA_SLIDERS = 3
 #: what the panel can draw on the source view
-SHOW_MODES = {"none": "nothing (the source)", "average": "average", "caricature": "caricature", "pca": "PCA shape"}
+SHOW_MODES = {
+    "none": "nothing (the source)",
+    "average": "average",
+    "caricature": "caricature",
+    "pca": "PCA shape",
+}
 OWNER = "ensemble"
 
 

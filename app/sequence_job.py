@@ -67,12 +67,14 @@ class SequenceJob:
                 if report.frame != current:
                     current = report.frame
                     yield IterationReport(
-                        "sequence", message=f"frame {report.frame + 1}/{report.n_frames}: matching {report.name}"
+                        "sequence",
+                        message=f"frame {report.frame + 1}/{report.n_frames}: matching {report.name}",
                     )
                 if report.done is not None:
                     self.painted.append(report.done)
                     yield IterationReport(
-                        "sequence", message=f"frame {report.frame + 1}/{report.n_frames}: {report.name} painted"
+                        "sequence",
+                        message=f"frame {report.frame + 1}/{report.n_frames}: {report.name} painted",
                     )
                 elif report.step is not None:
                     yield report.step

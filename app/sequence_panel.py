@@ -87,7 +87,8 @@ class SequencePanel(QWidget):
         self.set_playing(False)
         self.frames, self.image = list(frames), image
         self._rgb = [
-            to_rgb8(f.colors if f.colors is not None else vertex_texture_colors(f.mesh, image)) for f in frames
+            to_rgb8(f.colors if f.colors is not None else vertex_texture_colors(f.mesh, image))
+            for f in frames
         ]
         self._shown = None
         self.slider.blockSignals(True)

@@ -22,7 +22,15 @@ from gmds_core.texture_transfer import transfer_colors, transfer_texture
 
 from .document import Document
 
-__all__ = ["GENERATED_SIZE", "TEXTURE_KINDS", "Painted", "TexturedPair", "TextureView", "carry_texture", "paint"]
+__all__ = [
+    "GENERATED_SIZE",
+    "TEXTURE_KINDS",
+    "Painted",
+    "TextureView",
+    "TexturedPair",
+    "carry_texture",
+    "paint",
+]
 
 #: texture choices and their menu names
 TEXTURE_KINDS = {
@@ -169,7 +177,9 @@ class TextureView(QObject):
         if source is None or target is None:
             raise GMDSError("open a source and a target mesh first (File > Open)")
         if dense is None:
-            raise GMDSError("texture transfer needs the dense map of a result: press Run (F5) and wait for it")
+            raise GMDSError(
+                "texture transfer needs the dense map of a result: press Run (F5) and wait for it"
+            )
         key = (self.kind, id(source), id(target), id(dense))
         if self._cache is None or self._cache[0] != key:
             self._cache = (key, carry_texture(source, target, dense, self.kind))

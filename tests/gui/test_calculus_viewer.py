@@ -13,7 +13,6 @@ from gmds_core.ensemble import corresponding_positions
 from .conftest import non_background_share, run_and_wait
 
 
-
 def checker_shares(image: np.ndarray) -> tuple[float, float]:
     """Shares of pale grey (the lit white squares) and of blue pixels (the blue squares)."""
     rgb = image.astype(int)
@@ -46,7 +45,9 @@ def test_blend_texture_and_exports_after_a_run(qtbot, window, tmp_path):
         assert calc.blend.lam == pytest.approx(lam)
         assert np.allclose(view.positions(), expected.vertices(lam), atol=1e-6)
         shots[lam] = view.screenshot()
-    assert np.array_equal(source.vertices, read_mesh(w.document.path("source")).vertices)  # the mesh is untouched
+    assert np.array_equal(
+        source.vertices, read_mesh(w.document.path("source")).vertices
+    )  # the mesh is untouched
     assert changed_share(shots[0.0], shots[1.5]) > 0.01
     assert changed_share(shots[1.0], shots[1.5]) > 0.005
     w.actions["lambda_down"].trigger()
@@ -80,7 +81,9 @@ def test_blend_texture_and_exports_after_a_run(qtbot, window, tmp_path):
     assert calc.export_textured("source", out)
     reloaded = read_mesh(out)
     assert (tmp_path / "painted_texture.png").is_file()
-    assert np.allclose(reloaded.uv[reloaded.face_uv], pair.source.mesh.uv[pair.source.mesh.face_uv], atol=1e-6)
+    assert np.allclose(
+        reloaded.uv[reloaded.face_uv], pair.source.mesh.uv[pair.source.mesh.face_uv], atol=1e-6
+    )
 
     # the blend carries the texture colours too
     calc.set_blend_shown(True)
