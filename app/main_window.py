@@ -6,7 +6,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QSettings, Qt, Signal
+from PySide6.QtCore import QSettings, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QActionGroup, QImage, QKeySequence, QUndoStack
 from PySide6.QtWidgets import (
     QCheckBox,
@@ -927,7 +927,8 @@ class MainWindow(QMainWindow):
         if not getattr(self, "_docks_sized", False):
             self._docks_sized = True
             first = self.docks[self.calculus.docks()[0][0]]
-            self.resizeDocks([first], [340], Qt.Orientation.Horizontal)
+            # after the first layout pass, or the docks' size hints win again
+            QTimer.singleShot(0, lambda: self.resizeDocks([first], [340], Qt.Orientation.Horizontal))
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt API)
         """Stop the worker, then release the render windows."""
