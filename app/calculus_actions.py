@@ -332,6 +332,7 @@ class Calculus(QObject):
         except GMDSError as exc:
             self.w.show_error("Cannot add the shape", str(exc))
             return False
+        self.raise_panel(self.ensemble)
         self._edit_ensemble(after, f"add {after[-1][0]} to the ensemble")
         return True
 

@@ -139,7 +139,8 @@ class MainWindow(QMainWindow):
         calculus = [self.docks[title] for title, _w, _a in self.calculus.docks()]
         for dock in calculus[1:]:
             self.tabifyDockWidget(calculus[0], dock)
-        calculus[0].raise_()
+        for dock in calculus:  # shown on first use (Calculus menu, View > Panels): the views keep their width
+            dock.hide()
         self.progress.setMinimumHeight(170)
 
     def _action(
