@@ -4,7 +4,7 @@ Usage::
 
     .venv/bin/python benchmarks/accuracy.py [--out docs/accuracy.md] [--only cat horse faces extra]
 
-Every pair is matched with the default options (N = 200 samples, 6 levels, no seeds) and
+Every pair is matched with the default options (N = 200 samples, 8 levels, no seeds) and
 evaluated at the samples: mean geodesic error over the square root of the target's area,
 against the ground truth and against its left/right mirror image.
 """
@@ -75,7 +75,8 @@ def write_table(rows, out: Path, command: str) -> None:
     lines = [
         "# Accuracy on ../shared/data",
         "",
-        f"Command: `{command}` (defaults unless overridden: N = 200 samples, 6 levels, p = 2, CG, fast-marching "
+        f"Command: `{command}` (defaults unless overridden: N = {GMDSOptions().n_samples} samples, "
+        f"{GMDSOptions().levels} levels, p = 2, CG, fast-marching "
         "geodesics, no seeds, fully automatic).",
         "",
         "Error: mean geodesic distance on the target between the image of each sample and its true image,",

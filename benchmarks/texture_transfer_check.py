@@ -123,7 +123,8 @@ def main() -> int:
     passed = all(r["median"] < 0.01 for r in expr)
     text = (
         "Each expression matched into generic_neutral_mesh with `GMDSOptions(dense=True)` (all other "
-        "options at their defaults: 200 samples, 6 levels, fast marching, automatic start), the neutral "
+        f"options at their defaults: {GMDSOptions().n_samples} samples, {GMDSOptions().levels} levels, fast "
+        "marching, automatic start), the neutral "
         "face's UVs carried onto the expression's vertices through the computed dense map and compared "
         "with the expression file's own UVs. Errors are Euclidean UV distances as a share of the UV "
         f"range (the larger side of the used UVs' bounding box, {uv_range_text()}). Written by "
