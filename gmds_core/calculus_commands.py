@@ -15,6 +15,7 @@ from .generated_textures import GENERATED_TEXTURES, PROJECTIONS, coordinate_colo
 from .geodesics import GEODESIC_METHODS
 from .gmds import GMDSOptions, GMDSProblem
 from .mesh import TriMesh
+from .sequence_dask_command import add_dask_options
 from .surface_points import SurfacePoints
 from .texture_images import read_texture, write_texture
 from .typed import FloatArray
@@ -216,6 +217,9 @@ def _cmd_sequence(args) -> int:
     from .cli import _read_mask
     from .sequence import frames_in_folder, iter_texture_propagation
 
+    from .sequence_dask_command import run_dask_sequence, wants_dask
+
+    dask = wants_dask(args)
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     reference, image, colors = _paint(_read(args.reference, args), args.generate, args.projection, args.texture)
@@ -225,6 +229,8 @@ def _cmd_sequence(args) -> int:
         reference, image = replace(reference, texture_path=str(image_path.resolve())), None
     frames = frames_in_folder(args.folder, exclude=[args.reference])
     mask = _read_mask(args.mask_source, reference.n_vertices) if args.mask_source else None
+    if dask:
+        return run_dask_sequence(args, reference, colors, frames, mask, out)
     steps = iter_texture_propagation(reference, frames, _solver_options(args), reference_mask=mask,
                                      reference_colors=colors, largest_component=args.largest_component)
     painted = []
@@ -316,4 +322,5 @@ def add_calculus_commands(sub) -> None:
     s.add_argument("--insert", type=int, default=0, help="frames to insert between each two (super-resolution)")
     _add_texture_options(s)
     _add_solver_options(s)
+    add_dask_options(s)
     s.set_defaults(run=_cmd_sequence)

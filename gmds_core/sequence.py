@@ -6,7 +6,7 @@ match (phi: frame -> reference, alpha_frame = alpha_ref o phi, as in Section 6.1
 mask (the lips, Section 6.2) the cropped reference is the source, embedded into each frame,
 and the texture is carried back through the inverted dense map.
 
-:func:`iter_texture_propagation` is a generator: each yield reports progress and is a
+:func:`iter_texture_propagation` (one :func:`iter_paint_frame` per frame) is a generator: each yield reports progress and is a
 cancel point (``close()`` stops the work).
 """
 
@@ -22,18 +22,20 @@ import numpy as np
 
 from .correspondence import Correspondence
 from .errors import GMDSError
+from .geodesics import GeodesicOracle
 from .gmds import GMDSOptions, GMDSProblem, IterationReport, iter_match
 from .map_inversion import invert_dense_map
 from .mesh import TriMesh
 from .mesh_io import READ_FORMATS, read_mesh
 from .surface_points import SurfacePoints
 from .texture_transfer import transfer_colors, transfer_texture
-from .typed import BoolArray, FloatArray
+from .typed import BoolArray, FloatArray, IndexArray
 
 __all__ = [
     "PaintedFrame",
     "SequenceReport",
     "frames_in_folder",
+    "iter_paint_frame",
     "iter_texture_propagation",
     "propagate_texture",
 ]
@@ -166,30 +168,75 @@ def iter_texture_propagation(
     results: list[PaintedFrame] = []
     for index, item in enumerate(frames):
         frame = item if isinstance(item, TriMesh) else read_mesh(item, largest_component=largest_component)
-        if reference_mask is None:
-            problem = GMDSProblem(frame, reference)
-        else:
-            problem = GMDSProblem(reference, frame, np.asarray(reference_mask, dtype=bool))
-        steps = iter_match(problem, options)
+        steps = iter_paint_frame(reference, frame, options, index=index, reference_mask=reference_mask,
+                                 reference_colors=reference_colors)
         try:
             while True:
                 yield SequenceReport(index, len(frames), frame.name, next(steps))
         except StopIteration as finished:
-            corr = finished.value
+            done = finished.value
         finally:
             steps.close()
-        if reference_mask is None:
-            to_reference = corr.dense
-        else:
-            to_reference = invert_dense_map(reference, frame, corr.dense)
-        painted = transfer_texture(frame, reference, to_reference) if reference.has_uv else frame
-        colors = None
-        if reference_colors is not None:
-            colors = transfer_colors(frame, reference, to_reference, reference_colors)
-        done = PaintedFrame(index, painted, colors, corr, to_reference)
         results.append(done)
         yield SequenceReport(index, len(frames), frame.name, None, done)
     return results
+
+
+def iter_paint_frame(
+    reference: TriMesh,
+    frame: TriMesh,
+    options: GMDSOptions,
+    *,
+    index: int = 0,
+    reference_mask: BoolArray | None = None,
+    reference_colors: FloatArray | None = None,
+    reference_oracle: GeodesicOracle | None = None,
+    frame_oracle: GeodesicOracle | None = None,
+    seeds: tuple[IndexArray, IndexArray] | None = None,
+) -> Generator[IterationReport, None, PaintedFrame]:
+    """Match one frame to the reference and carry the texture (one step of the sequence).
+
+    Parameters
+    ----------
+    reference, frame : TriMesh
+    options : GMDSOptions
+        Used as given (``dense`` must be on).
+    index : int
+        The frame's position, stored in the result.
+    reference_mask, reference_colors
+        As in :func:`iter_texture_propagation`.
+    reference_oracle, frame_oracle : GeodesicOracle, optional
+        Geodesic rows computed before (shipped to a worker, or read from a cache);
+        ``reference_oracle.mesh`` must be ``reference`` to be used.
+    seeds : (ids, ids), optional
+        Seed pairs (>= 3) in the match's own direction: (frame, reference) vertex ids
+        without a mask, (reference, frame) with one.
+
+    Yields
+    ------
+    IterationReport
+
+    Returns
+    -------
+    PaintedFrame
+    """
+    seed_s, seed_t = seeds if seeds is not None else (None, None)
+    if reference_mask is None:
+        problem = GMDSProblem(frame, reference, None, seed_s, seed_t)
+        oracles = {"source_oracle": frame_oracle, "target_oracle": reference_oracle}
+    else:
+        problem = GMDSProblem(reference, frame, np.asarray(reference_mask, dtype=bool), seed_s, seed_t)
+        oracles = {"source_oracle": reference_oracle, "target_oracle": frame_oracle}
+    corr = yield from iter_match(problem, options, **oracles)
+    if reference_mask is None:
+        to_reference = corr.dense
+    else:
+        to_reference = invert_dense_map(reference, frame, corr.dense)
+    painted = transfer_texture(frame, reference, to_reference) if reference.has_uv else frame
+    colors = None
+    if reference_colors is not None:
+        colors = transfer_colors(frame, reference, to_reference, reference_colors)
+    return PaintedFrame(index, painted, colors, corr, to_reference)
 
 
 def propagate_texture(
