@@ -1,0 +1,126 @@
+"""gmds sequence on a real local Dask cluster: same results as a serial run, resume, bad frames.
+
+One cluster of 2 worker processes on 127.0.0.1 serves the whole module; it is closed in the
+fixture, so no shutdown warning escapes (pytest turns warnings into errors).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gmds_core import GMDSOptions, TriMesh, projection_uv, write_mesh
+from gmds_core.cli import main
+from gmds_core.distributed_sequence import SequenceSettings, frame_jobs, run_sequence
+from gmds_core.geodesic_cache import cache_path, load_oracle
+from gmds_core.shapes import humanoid
+
+SMALL = GMDSOptions(n_samples=30, levels=3)
+SMALL_ARGS = ["--samples", "30", "--levels", "3"]
+POSES = (0.0, 0.3)
+
+
+@pytest.fixture(scope="module")
+def client():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sequence")
+    frames = root / "frames"
+    frames.mkdir()
+    for i, pose in enumerate(POSES):
+        write_mesh(humanoid(pose, resolution=2), frames / f"frame-{i}.obj")
+    mesh = humanoid(0.15, resolution=2)
+    uv, face_uv = projection_uv(mesh, "cylindrical")
+    reference = TriMesh(mesh.vertices, mesh.faces, uv, face_uv, None, "reference")
+    write_mesh(reference, root / "reference.obj")
+    return root, reference, sorted(frames.glob("*.obj"))
+
+
+def _run(reference, frames, out, client, **settings):
+    out.mkdir(exist_ok=True)
+    jobs = frame_jobs(frames, out)
+    return jobs, sorted(run_sequence(reference, jobs, SequenceSettings(SMALL, **settings), client),
+                        key=lambda o: o.index)
+
+
+@pytest.fixture(scope="module")
+def runs(scene, client):
+    root, reference, frames = scene
+    serial = _run(reference, frames, root / "serial", None)
+    dask = _run(reference, frames, root / "dask", client, cache_dir=root / "cache")
+    return serial, dask
+
+
+def test_dask_results_equal_the_serial_run(runs):
+    (serial_jobs, serial), (dask_jobs, dask) = runs
+    assert [o.error for o in serial + dask] == [None] * 4
+    for a, b in zip(serial_jobs, dask_jobs):
+        with np.load(a.map_path) as x, np.load(b.map_path) as y:
+            assert sorted(x.files) == sorted(y.files)
+            for key in ("source_vertices", "target_faces", "target_barycentric",
+                        "dense_target_faces", "dense_target_barycentric"):
+                assert np.array_equal(x[key], y[key]), key
+        assert a.obj_path.read_bytes() == b.obj_path.read_bytes()
+
+
+def test_geodesic_rows_are_cached_by_content(runs, scene):
+    root, reference, frames = scene
+    from gmds_core.mesh_io import read_mesh
+
+    frame = read_mesh(frames[0])
+    assert cache_path(frame, "fmm", root / "cache").is_file()
+    oracle = load_oracle(frame, "fmm", root / "cache")
+    assert oracle.store.shape[0] >= SMALL.n_samples and oracle.rows_computed == 0
+    assert np.allclose(oracle.rows(oracle.vertex_ids()[:3]), load_oracle(frame, "fmm", None).rows(
+        oracle.vertex_ids()[:3]), atol=1e-6)
+
+
+def test_a_rerun_recomputes_only_the_missing_frame(runs, scene, client):
+    root, reference, frames = scene
+    _, (jobs, _) = runs
+    kept = jobs[0].map_path.stat().st_mtime_ns
+    jobs[1].map_path.unlink()  # as if the run had been killed before this frame finished
+    _, outcomes = _run(reference, frames, root / "dask", client, cache_dir=root / "cache")
+    assert [(o.skipped, o.error) for o in outcomes] == [(True, None), (False, None)]
+    assert jobs[1].done and jobs[0].map_path.stat().st_mtime_ns == kept
+
+
+def test_a_bad_frame_is_reported_by_name_and_the_others_finish(scene, client, tmp_path, capsys):
+    root, _, frames = scene
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    (folder / "good.obj").write_bytes(frames[0].read_bytes())
+    (folder / "broken.obj").write_text("this is not a mesh\n")
+    out = tmp_path / "out"
+    code = main(["sequence", str(root / "reference.obj"), str(folder), "-o", str(out),
+                 "--scheduler", client.scheduler.address, "--cache", str(root / "cache"), *SMALL_ARGS])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "1 of 2 frames failed" in err and "broken.obj" in err
+    assert (out / "good.npz").is_file() and (out / "good.obj").is_file()
+    assert not (out / "broken.npz").exists()
+
+
+def test_chain_seeds_each_frame_with_the_previous_result(scene, client, tmp_path):
+    _, reference, frames = scene
+    _, outcomes = _run(reference, frames, tmp_path / "chain", client, chain=True)
+    assert [(o.error, o.seeded) for o in outcomes] == [(None, False), (None, True)]
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    (["--chain"], "--chain goes with --workers"),
+    (["--workers", "0"], "--workers 0: give at least 1 worker"),
+    (["--workers", "1", "--insert", "1"], "--insert needs every painted frame"),
+])
+def test_bad_options_give_one_line_errors(scene, tmp_path, capsys, extra, message):
+    root, _, _ = scene
+    code = main(["sequence", str(root / "reference.obj"), str(root / "frames"), "-o", str(tmp_path / "o"),
+                 *extra])
+    assert code == 2
+    assert f"gmds: error: {message}" in capsys.readouterr().err
