@@ -19,6 +19,15 @@ __all__ = ["walk"]
 MAX_CROSSINGS = 200
 
 
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Row-wise cross product of (n, 3) arrays (numpy's cross costs more than the walk step)."""
+    return np.stack(
+        [a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+         a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]],
+        axis=1,
+    )
+
+
 def _project_to_plane(vectors: FloatArray, normals: FloatArray) -> FloatArray:
     return vectors - np.sum(vectors * normals, axis=1, keepdims=True) * normals
 
@@ -122,10 +131,10 @@ def walk(
             u_new[new_faces == vb_i[:, None]] = ub
             # unfold: keep the component along the edge, turn the across-edge part
             n_old, n_new = normals[f_old], normals[f_new]
-            across_old = np.cross(e_i, n_old)
+            across_old = _cross(e_i, n_old)
             flip = np.sum(across_old * direction[k], axis=1) < 0
             across_old[flip] *= -1
-            across_new = np.cross(e_i, n_new)
+            across_new = _cross(e_i, n_new)
             opposite = mesh.vertices[new_faces[np.arange(len(k)), nbr_corner[f_old, edge[cross][inner]]]]
             away = np.sum(across_new * (opposite - mesh.vertices[va_i]), axis=1) < 0
             across_new[away] *= -1
