@@ -13,17 +13,22 @@ missing / unreadable / empty file  :class:`MeshError`
 unknown extension                  :class:`MeshError`
 no faces (a point cloud)           :class:`MeshError`
 NaN or infinite coordinates        :class:`MeshError`
+size outside MESH_SIZE_RANGE       :class:`MeshError` (coordinates above 1e15 in magnitude,
+                                   or the whole mesh less than 1e-8 across)
 face index out of range, OBJ 0     :class:`MeshError`
 quads and larger polygons          split into triangle fans, :class:`MeshWarning` with counts
 repeated-index / zero-area faces   dropped (vertex order untouched), :class:`MeshWarning`
 unreferenced vertices              kept so vertex ids stay valid, :class:`MeshWarning`
 non-manifold edges                 accepted as they are, :class:`MeshWarning`
+duplicate vertices (same position) kept (ids match the file), :class:`MeshWarning`
+inconsistent face orientation      accepted, :class:`MeshWarning` (also in ``repair=False``)
+closed surface oriented inward     accepted, :class:`MeshWarning` (also in ``repair=False``)
 several connected components       :class:`MeshError`, unless ``largest_component=True``:
                                    then only the largest is kept (ids change), warning
 =================================  ==========================================================
 
-With ``repair=False`` the degenerate-face, unreferenced-vertex and non-manifold cases raise
-:class:`MeshError` instead. Polygon triangulation is a conversion, not a repair, and happens
+With ``repair=False`` the degenerate-face, unreferenced-vertex, non-manifold and
+duplicate-vertex cases raise :class:`MeshError` instead. Polygon triangulation is a conversion, not a repair, and happens
 in both modes. ``largest_component=True`` is an explicit request and is honoured in both modes.
 """
 
@@ -66,6 +71,17 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga", ".tif", ".tiff")
 # (the sine of its largest angle is below ~1e-12: collinear or coincident corners).
 _ZERO_AREA_RTOL = 1e-12
 _MAX_LISTED_COMPONENTS = 5
+
+MESH_SIZE_RANGE = (1e-8, 1e15)
+"""Smallest bounding-box diagonal and largest coordinate magnitude :func:`read_mesh` accepts.
+
+Matches of a shape scaled by 1e-10 .. 1e17 agree with the unscaled match (the geodesics and
+the solver's tolerances are relative); outside that, single-precision distance rows and
+absolute floors near 1e-12 break it (docs/robustness.md). The range keeps a factor 100 of
+margin on both sides.
+"""
+# larger than any vertex count a file can mean; stops int64 overflow in corrupted files
+_MAX_INDEX = 2**40
 
 
 # ============================================================================ raw parse result
@@ -291,8 +307,11 @@ def _obj_faces_fast(lines: _ObjLines) -> _FaceTable | None:
     block = "\n".join(lines.f) + "\n"
     if re.fullmatch(rf"(?:f[ \t]+{corner}[ \t]+{corner}[ \t]+{corner}[ \t]*\n)+", block) is None:
         return None
-    table = np.loadtxt(io.StringIO(block.replace("/", " ")), usecols=range(1, 1 + 3 * per_corner),
-                       comments=None, ndmin=2, dtype=np.int64) - 1
+    try:
+        table = np.loadtxt(io.StringIO(block.replace("/", " ")), usecols=range(1, 1 + 3 * per_corner),
+                           comments=None, ndmin=2, dtype=np.int64) - 1
+    except (ValueError, OverflowError):
+        return None  # an index too large for int64: the general parser names its line
     tri_v = table[:, 0::per_corner]
     tri_vt = table[:, 1::per_corner] if slashes in ("/", "//") else None
     if tri_v.min() < 0 or (tri_vt is not None and tri_vt.min() < 0):
@@ -365,6 +384,9 @@ def _obj_face_indices(line: str, n_v: int, n_vt: int) -> tuple[list[int], list[i
     except ValueError:
         raise _BadLine("a face corner is not an index",
                        "Face corners must look like v, v/vt, v//vn or v/vt/vn") from None
+    if max(map(abs, poly_v + poly_vt)) > _MAX_INDEX:
+        raise _BadLine(f"face index {max(poly_v + poly_vt, key=abs)} is far beyond any vertex",
+                       "The file is corrupted; re-export it")
     poly_v = _absolute_obj_indices(poly_v, n_v, "vertex")
     if len(poly_vt) != len(poly_v):
         return poly_v, None
@@ -557,7 +579,7 @@ def _read_off(path: Path, data: bytes) -> _RawMesh:
         try:
             k = int(tokens[0])
             polygon = [int(t) for t in tokens[1:1 + k]]
-            if k < 3 or len(polygon) != k:
+            if k < 3 or len(polygon) != k or max(map(abs, polygon)) > _MAX_INDEX:
                 raise ValueError
         except ValueError:
             raise _error(path, f"line {lineno}: {' '.join(tokens)!r} is not a face "
@@ -862,6 +884,75 @@ def _nonfinite_vertices(vertices: FloatArray) -> IndexArray:
     return np.flatnonzero(~np.isfinite(vertices).all(axis=1))
 
 
+def _size_problem(vertices: FloatArray) -> str | None:
+    """Why the (finite) coordinates are outside :data:`MESH_SIZE_RANGE`, or None."""
+    smallest, largest = MESH_SIZE_RANGE
+    magnitude = float(np.abs(vertices).max())
+    if magnitude > largest:
+        return (f"coordinates reach {magnitude:.3g}, beyond the {largest:.0e} that gmds can match "
+                "in its precision")
+    extent = np.ptp(vertices, axis=0)
+    longest = float(extent.max())
+    diagonal = longest * float(np.linalg.norm(extent / longest)) if longest > 0 else 0.0  # no underflow
+    if diagonal < smallest:
+        return (f"the whole mesh is only {diagonal:.3g} across, below the {smallest:.0e} that "
+                "gmds can match in its precision")
+    return None
+
+
+def _duplicate_vertices(mesh: TriMesh) -> IndexArray:
+    """(D,) int: vertices used by faces at exactly the position of an earlier used vertex."""
+    used = np.unique(mesh.faces)
+    _, first = np.unique(mesh.vertices[used], axis=0, return_index=True)
+    repeated = np.ones(len(used), dtype=bool)
+    repeated[first] = False
+    return used[repeated]
+
+
+def _misoriented_edge_count(mesh: TriMesh) -> int:
+    """Manifold edges whose two faces run through them in the same direction.
+
+    Consistently oriented neighbours traverse a shared edge in opposite directions; a face
+    whose corners are listed the other way round makes its three edges fail that test.
+    """
+    n = mesh.n_vertices
+    f = mesh.faces
+    tail = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
+    head = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
+    directed, directed_count = np.unique(tail * n + head, return_counts=True)
+    undirected, undirected_count = np.unique(np.minimum(tail, head) * n + np.maximum(tail, head),
+                                             return_counts=True)
+    twice = directed[directed_count > 1]
+    a, b = twice // n, twice % n
+    faces_at_edge = undirected_count[np.searchsorted(undirected, np.minimum(a, b) * n + np.maximum(a, b))]
+    return int(np.count_nonzero(faces_at_edge == 2))
+
+
+def _points_inward(mesh: TriMesh) -> bool:
+    """True for a closed, consistently oriented surface whose face normals point inside."""
+    if mesh.n_boundary_loops:
+        return False
+    corners = mesh.corners - mesh.vertices[np.unique(mesh.faces)].mean(axis=0)
+    signed_volume = np.einsum("ij,ij->", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])) / 6.0
+    return signed_volume < 0
+
+
+def _describe_duplicates(duplicates: IndexArray) -> str:
+    return (f"{len(duplicates)} vertices sit exactly on another vertex (0-based ids "
+            f"{_ids(duplicates)}), so the surface is cut open there")
+
+
+def _describe_misoriented(count: int) -> str:
+    return (f"{count} edges join faces of opposite orientation (their corners run the same way "
+            "along the edge)")
+
+
+_INWARD = "the faces of this closed surface are oriented inward (negative enclosed volume)"
+_ORIENTATION_ADVICE = ("; geodesics do not mind, but the solver's mirror-image test (prefer_orientation) "
+                       "compares orientations: orient both meshes the same way in a mesh editor, or "
+                       "turn prefer_orientation off")
+
+
 def _ids(ids: IndexArray, limit: int = 5) -> str:
     shown = ", ".join(str(int(i)) for i in ids[:limit])
     return shown + (", ..." if len(ids) > limit else "")
@@ -905,9 +996,10 @@ def check_mesh(mesh: TriMesh) -> list[str]:
     Returns
     -------
     list of str
-        One sentence per kind of problem: no faces, NaN/infinite coordinates, degenerate
-        faces (repeated index or zero area), unreferenced vertices, several connected
-        components, non-manifold edges.
+        One sentence per kind of problem: no faces, NaN/infinite coordinates, a size
+        outside :data:`MESH_SIZE_RANGE`, degenerate faces (repeated index or zero area),
+        unreferenced vertices, several connected components, non-manifold edges,
+        duplicate vertices, inconsistent orientation, a closed surface oriented inward.
 
     Notes
     -----
@@ -920,6 +1012,10 @@ def check_mesh(mesh: TriMesh) -> list[str]:
     bad = _nonfinite_vertices(mesh.vertices)
     if len(bad):
         problems.append(_describe_nonfinite(bad))
+    else:
+        size = _size_problem(mesh.vertices)
+        if size:
+            return problems + [size]  # lengths and areas would overflow or underflow
     degenerate = _degenerate_faces(mesh)
     if degenerate.any():
         problems.append(_describe_degenerate(mesh, degenerate))
@@ -935,6 +1031,14 @@ def check_mesh(mesh: TriMesh) -> list[str]:
     n_nonmanifold = _nonmanifold_edge_count(mesh)
     if n_nonmanifold:
         problems.append(_describe_nonmanifold(n_nonmanifold))
+    duplicates = _duplicate_vertices(mesh)
+    if len(duplicates):
+        problems.append(_describe_duplicates(duplicates))
+    n_misoriented = _misoriented_edge_count(mesh)
+    if n_misoriented:
+        problems.append(_describe_misoriented(n_misoriented))
+    elif len(n_faces) == 1 and _points_inward(mesh):
+        problems.append(_INWARD)
     return problems
 
 
@@ -1037,7 +1141,14 @@ def read_mesh(path: str | os.PathLike, *, largest_component: bool = False,
                      "Check the file's permissions") from None
     if not data.strip():
         raise _error(path, "file is empty", "Re-export the mesh; the file holds no data")
-    raw = _READERS[suffix](path, data)
+    try:
+        raw = _READERS[suffix](path, data)
+    except MeshError:
+        raise
+    except (ValueError, OverflowError, IndexError, KeyError, struct.error, MemoryError) as exc:
+        # a corruption no specific check caught: still a MeshError that names the file
+        raise _error(path, f"cannot be parsed as {suffix[1:].upper()} ({type(exc).__name__}: {exc})",
+                     "The file is corrupted or not what its extension says; re-export it") from None
     mesh, notes = _checked_mesh(raw, path, largest_component=largest_component, repair=repair)
     for note in notes:
         warnings.warn(note, MeshWarning, stacklevel=2)
@@ -1056,6 +1167,10 @@ def _checked_mesh(raw: _RawMesh, path: Path, *, largest_component: bool, repair:
     bad = _nonfinite_vertices(raw.vertices)
     if len(bad):
         raise _error(path, _describe_nonfinite(bad), "Fix or remove these vertices and re-export")
+    size = _size_problem(raw.vertices)
+    if size:
+        raise _error(path, size, "Rescale the mesh (for example to a size near 1) and re-export it; "
+                     "the result maps vertex ids, so it holds for the original too")
     if raw.faces.min() < 0 or raw.faces.max() >= len(raw.vertices):
         raise _error(path, f"face indices out of range (the file has {len(raw.vertices)} "
                      f"vertices, indices span {raw.faces.min()}..{raw.faces.max()} 0-based)",
@@ -1102,6 +1217,21 @@ def _checked_mesh(raw: _RawMesh, path: Path, *, largest_component: bool, repair:
                          "repair=True to accept them")
         notes.append(f"{path}: {problem}; accepted as they are, results near them may be less "
                      "accurate")
+
+    duplicates = _duplicate_vertices(mesh)
+    if len(duplicates):
+        problem = _describe_duplicates(duplicates)
+        if not repair:
+            raise _error(path, problem, "Weld them (merge by distance) in a mesh editor, or read "
+                         "with repair=True to accept them")
+        notes.append(f"{path}: {problem}; kept so vertex ids match the file, but geodesics go "
+                     "around the cut: weld them in a mesh editor if it is not meant to be there")
+
+    n_misoriented = _misoriented_edge_count(mesh)
+    if n_misoriented:
+        notes.append(f"{path}: {_describe_misoriented(n_misoriented)}{_ORIENTATION_ADVICE}")
+    elif _points_inward(mesh):
+        notes.append(f"{path}: {_INWARD}{_ORIENTATION_ADVICE}")
     return mesh, notes
 
 
