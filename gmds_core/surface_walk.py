@@ -55,6 +55,7 @@ def walk(
     active = remaining > 0
     nbr_face, nbr_corner = mesh.face_adjacency
     tiny_rate = 1e-10 / max(mesh.mean_edge_length, 1e-300)
+    slid = np.zeros(len(faces), dtype=bool)  # the last crossing was a slide along a boundary edge
 
     for _ in range(MAX_CROSSINGS):
         idx = np.flatnonzero(active)
@@ -100,15 +101,20 @@ def walk(
             slide = along[boundary]
             new_dir = slide[:, None] * e[boundary]
             keep = np.abs(slide) > 1e-6
+            # in a boundary corner the slide along one edge runs straight into the other:
+            # two boundary crossings without moving in between mean the point is stuck
+            keep &= ~(slid[b] & (step[cross][boundary] <= 0))
             direction[b] = np.divide(
                 new_dir, np.abs(slide)[:, None], out=np.zeros_like(new_dir), where=keep[:, None]
             )
             remaining[b] *= np.abs(slide)
             active[b[~keep]] = False
+            slid[b] = True
 
         inner = ~boundary
         if inner.any():
             k = c[inner]
+            slid[k] = False
             f_old, f_new = cf[inner], nf[inner]
             va_i, vb_i = va[inner], vb[inner]
             e_i, along_i = e[inner], along[inner]
