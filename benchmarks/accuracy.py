@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from gmds_core import GeodesicOracle, GMDSOptions, evaluate_map, match, read_mesh
+from gmds_core.atomic import replace_file
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 
@@ -96,7 +97,7 @@ def write_table(rows, out: Path, command: str) -> None:
         lines += ["", f"Isometric pairs: {len(iso)}, worst reported error {worst:.4f}, "
                   f"flipped {sum(r.flipped for r in iso)}, at most 0.03: {sum(r.best_mean <= 0.03 for r in iso)}."]
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text("\n".join(lines) + "\n")
+    replace_file(out, ("\n".join(lines) + "\n").encode())
 
 
 if __name__ == "__main__":

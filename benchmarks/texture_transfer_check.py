@@ -27,6 +27,7 @@ sys.path.insert(0, str(ROOT))
 
 from gmds_core import GMDSOptions, load_correspondence, match, read_mesh  # noqa: E402
 from gmds_core.texture_transfer import carry_uv  # noqa: E402
+from gmds_core.atomic import replace_file  # noqa: E402
 
 FACES = ROOT / ".." / "shared" / "data" / "faces"
 EXPRESSIONS = ("browInnerUp_L", "cheekPuff_L", "eyeBlink_L", "jawOpen", "mouthPucker", "mouthSmile_L", "mouthSmile_R")
@@ -57,7 +58,7 @@ def check(name: str, neutral, options: GMDSOptions, cache: Path | None) -> dict:
         seconds = time.perf_counter() - start
         if cached:
             corr.save(cached)
-            timing.write_text(f"{seconds:.1f}\n")
+            replace_file(timing, f"{seconds:.1f}\n".encode())
     carried = carry_uv(neutral, corr.dense)
     own = vertex_uv(expression)
     used = neutral.uv[np.unique(neutral.face_uv)]
@@ -96,7 +97,7 @@ def write_doc(text: str) -> None:
         new = old[: old.index(START)] + block + old[old.index(END) + len(END):]
     else:
         new = f"# Calculus of nonrigid surfaces\n\n{block}\n"
-    DOC.write_text(new)
+    replace_file(DOC, new.encode())
 
 
 def main() -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -98,6 +99,8 @@ def _out_obj(text: str) -> Path:
         raise GMDSError(f"{path}: the output is written as .obj (with .mtl and .png beside it)")
     if not path.parent.is_dir():
         raise GMDSError(f"{path}: the destination folder {path.parent} does not exist")
+    if not os.access(path.parent, os.W_OK | os.X_OK):
+        raise GMDSError(f"{path}: cannot write into {path.parent}; choose another place")
     return path
 
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +34,55 @@ def _parse_seeds(text: str) -> tuple[np.ndarray, np.ndarray]:
     return src, tgt
 
 
+def _read_ids(path: str | Path, what: str, n_vertices: int, mesh_name: str) -> np.ndarray:
+    """0-based vertex ids, one a line, each checked against ``n_vertices``.
+
+    Raises
+    ------
+    GMDSError
+        When the file is missing, empty, not whole numbers, or an id is out of range.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise GMDSError(f"{p}: no such {what} file")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # numpy's "input contained no data"
+            ids = np.loadtxt(p, dtype=np.int64, ndmin=1)
+    except (ValueError, OverflowError):
+        raise GMDSError(f"{p}: a {what} file holds 0-based vertex ids (whole numbers), one a line") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GMDSError(f"{p}: cannot read the {what} file ({exc})") from None
+    if ids.ndim != 1 or len(ids) == 0:
+        raise GMDSError(f"{p}: the {what} file holds no vertex ids (one 0-based id a line)")
+    bad = ids[(ids < 0) | (ids >= n_vertices)]
+    if len(bad):
+        raise GMDSError(f"{p}: vertex id {int(bad[0])} is out of range ({mesh_name} has {n_vertices} vertices, "
+                        f"ids 0..{n_vertices - 1})")
+    return ids
+
+
+def _check_output(path: str | Path) -> Path:
+    """The output path, refused before any work if it cannot be written.
+
+    A match can run for minutes; failing to save it afterwards would lose it.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise GMDSError(f"-o {p}: is a folder; give a file name, e.g. {p / 'result.npz'}")
+    folder = p.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent  # save() creates the missing folders below the first existing one
+    try:
+        if not folder.is_dir():
+            raise NotADirectoryError
+        with tempfile.TemporaryFile(dir=folder):  # the same kind of file atomic_write makes
+            pass
+    except OSError:
+        raise GMDSError(f"-o {p}: cannot write into {folder}; choose another place") from None
+    return p
+
+
 def _read_mask(path: str, n_vertices: int) -> np.ndarray:
     p = Path(path)
     if not p.is_file():
@@ -44,25 +95,19 @@ def _read_mask(path: str, n_vertices: int) -> np.ndarray:
         if mask.dtype != bool or mask.shape != (n_vertices,):
             raise GMDSError(f"{p}: expected a boolean array of shape ({n_vertices},), got {mask.dtype} {mask.shape}")
         return mask
-    try:
-        ids = np.loadtxt(p, dtype=np.int64, ndmin=1)
-    except ValueError:
-        raise GMDSError(f"{p}: a mask file holds 0-based vertex ids, one a line") from None
-    bad = ids[(ids < 0) | (ids >= n_vertices)]
-    if len(bad):
-        raise GMDSError(f"{p}: vertex id {int(bad[0])} is out of range (the source has {n_vertices} vertices)")
+    ids = _read_ids(p, "mask", n_vertices, "the source")
     mask = np.zeros(n_vertices, dtype=bool)
     mask[ids] = True
     return mask
 
 
-def _read_truth(spec: str, corr, n_source: int) -> np.ndarray:
+def _read_truth(spec: str, corr, n_source: int, n_target: int) -> np.ndarray:
     if spec == "identity":
         return corr.source_vertices
     p = Path(spec)
     if not p.is_file():
         raise GMDSError(f"--gt {spec}: give 'identity' or a file of 0-based target ids, one per source vertex")
-    truth = np.loadtxt(p, dtype=np.int64, ndmin=1)
+    truth = _read_ids(p, "ground-truth", n_target, "the target")
     if len(truth) != n_source:
         raise GMDSError(f"{p}: {len(truth)} lines but the source has {n_source} vertices")
     return truth[corr.source_vertices]
@@ -93,6 +138,7 @@ def _run_match(problem, options, stream):
 def _cmd_match(args) -> int:
     from .mesh_io import read_mesh
 
+    _check_output(args.output)
     source = read_mesh(args.source, largest_component=args.largest_component)
     target = read_mesh(args.target, largest_component=args.largest_component)
     seeds = _parse_seeds(args.seeds) if args.seeds else (None, None)
@@ -121,12 +167,15 @@ def _cmd_evaluate(args) -> int:
     target = read_mesh(args.target)
     if corr.source_vertices.max() >= source.n_vertices:
         raise GMDSError(f"{args.result} refers to source vertices beyond {source.name}'s {source.n_vertices}")
-    truth = _read_truth(args.gt, corr, source.n_vertices)
+    if corr.target_points.faces.max() >= target.n_faces:
+        raise GMDSError(f"{args.result} refers to target faces beyond {target.name}'s {target.n_faces}: "
+                        "was it matched into another target?")
+    truth = _read_truth(args.gt, corr, source.n_vertices, target.n_vertices)
     if truth.max() >= target.n_vertices:
         raise GMDSError(f"ground truth refers to target vertices beyond {target.name}'s {target.n_vertices}")
     symmetry = None
     if args.symmetry:
-        symmetry = np.loadtxt(args.symmetry, dtype=np.int64, ndmin=1)
+        symmetry = _read_ids(args.symmetry, "symmetry", target.n_vertices, "the target")
         if len(symmetry) != target.n_vertices:
             raise GMDSError(f"{args.symmetry}: {len(symmetry)} lines but the target has {target.n_vertices} vertices")
     oracle = GeodesicOracle(target, args.geodesics)
@@ -155,10 +204,17 @@ def _cmd_demo(args) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line ``gmds: error: ...`` and exit code 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"gmds: error: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``gmds``."""
-    parser = argparse.ArgumentParser(prog="gmds", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="gmds", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     m = sub.add_parser("match", help="embed a farthest-point sample of SOURCE into TARGET")
     m.add_argument("source")
@@ -205,6 +261,10 @@ def main(argv: list[str] | None = None) -> int:
         return args.run(args)
     except GMDSError as exc:
         print(f"gmds: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a disk full or a folder that vanished while writing
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"gmds: error: cannot read or write{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("gmds: interrupted", file=sys.stderr)

@@ -118,7 +118,8 @@ def load_correspondence(path: str | os.PathLike) -> Correspondence:
     Raises
     ------
     GMDSError
-        When the file is missing, not an npz archive, or lacks the required keys.
+        When the file is missing, not an npz archive, damaged, lacks the required keys, or
+        holds arrays of inconsistent sizes or non-finite barycentric coordinates.
     """
     path = Path(path)
     try:
@@ -127,37 +128,76 @@ def load_correspondence(path: str | os.PathLike) -> Correspondence:
         raise GMDSError(f"{path}: no such correspondence file") from None
     except Exception as exc:
         raise GMDSError(f"{path}: not a correspondence file ({exc})") from None
+    if not hasattr(data, "files"):
+        raise GMDSError(f"{path}: holds a single array, not a correspondence; write it with `gmds match`")
     with data:
         missing = {"source_vertices", "target_faces", "target_barycentric"} - set(data.files)
         if missing:
             raise GMDSError(f"{path}: missing {', '.join(sorted(missing))}; write it with `gmds match`")
-        n = len(data["source_vertices"])
-        levels: list[LevelRecord] = []
-        if "level_sizes" in data.files:
-            start = 0
-            sizes = data["level_sizes"]
-            for r, size in enumerate(sizes):
-                sl = slice(start, start + int(size))
-                levels.append(
-                    LevelRecord(
-                        data["source_vertices"][: int(size)],
-                        SurfacePoints(data["level_initial_faces"][sl], data["level_initial_barycentric"][sl]),
-                        SurfacePoints(data["level_final_faces"][sl], data["level_final_barycentric"][sl]),
-                        float(data["level_stress"][r]),
-                        float(data["level_distortion"][r]),
-                        int(data["level_iterations"][r]),
-                    )
+        try:
+            return _correspondence_from_arrays(data)
+        except KeyError as exc:
+            raise GMDSError(f"{path}: incomplete correspondence file ({exc.args[0]}); write it again "
+                            "with `gmds match`") from None
+        except GMDSError as exc:
+            raise GMDSError(f"{path}: {exc}; write it again with `gmds match`") from None
+        except Exception as exc:  # a damaged member of the zip archive
+            raise GMDSError(f"{path}: damaged correspondence file ({type(exc).__name__}: {exc})") from None
+
+
+def _surface_points(data, faces_key: str, bary_key: str, rows: slice | None = None) -> SurfacePoints:
+    """SurfacePoints from two arrays of an archive, checked for matching sizes and finite values."""
+    faces, bary = np.asarray(data[faces_key]), np.asarray(data[bary_key], dtype=np.float64)
+    if rows is not None:
+        faces, bary = faces[rows], bary[rows]
+    if faces.ndim != 1 or bary.shape != (len(faces), 3):
+        raise GMDSError(f"{faces_key} has shape {faces.shape} and {bary_key} {bary.shape}, "
+                        "expected (N,) and (N, 3)")
+    if faces.dtype.kind not in "iu" or (len(faces) and faces.min() < 0):
+        raise GMDSError(f"{faces_key} must hold non-negative face ids")
+    if not np.isfinite(bary).all():
+        raise GMDSError(f"{bary_key} holds NaN or infinite values")
+    return SurfacePoints(faces, bary)
+
+
+def _correspondence_from_arrays(data) -> Correspondence:
+    source_vertices = np.asarray(data["source_vertices"])
+    if source_vertices.ndim != 1 or source_vertices.dtype.kind not in "iu" or (
+            len(source_vertices) and source_vertices.min() < 0):
+        raise GMDSError("source_vertices must be a list of non-negative vertex ids")
+    n = len(source_vertices)
+    target_points = _surface_points(data, "target_faces", "target_barycentric")
+    if len(target_points) != n:
+        raise GMDSError(f"{n} source vertices but {len(target_points)} target points")
+    levels: list[LevelRecord] = []
+    if "level_sizes" in data.files:
+        start = 0
+        sizes = data["level_sizes"]
+        for r, size in enumerate(sizes):
+            sl = slice(start, start + int(size))
+            levels.append(
+                LevelRecord(
+                    source_vertices[: int(size)],
+                    _surface_points(data, "level_initial_faces", "level_initial_barycentric", sl),
+                    _surface_points(data, "level_final_faces", "level_final_barycentric", sl),
+                    float(data["level_stress"][r]),
+                    float(data["level_distortion"][r]),
+                    int(data["level_iterations"][r]),
                 )
-                start += int(size)
-        dense = None
-        if "dense_target_faces" in data.files:
-            dense = SurfacePoints(data["dense_target_faces"], data["dense_target_barycentric"])
-        return Correspondence(
-            source_vertices=data["source_vertices"].astype(np.int64),
-            target_points=SurfacePoints(data["target_faces"], data["target_barycentric"]),
-            stress=float(data["stress"]) if "stress" in data.files else float("nan"),
-            distortion=float(data["distortion"]) if "distortion" in data.files else float("nan"),
-            weights=data["weights"].astype(np.float64) if "weights" in data.files else np.ones((n, n)),
-            levels=tuple(levels),
-            dense=dense,
-        )
+            )
+            start += int(size)
+    dense = None
+    if "dense_target_faces" in data.files:
+        dense = _surface_points(data, "dense_target_faces", "dense_target_barycentric")
+    weights = data["weights"].astype(np.float64) if "weights" in data.files else np.ones((n, n))
+    if weights.shape != (n, n):
+        raise GMDSError(f"weights has shape {weights.shape}, expected ({n}, {n})")
+    return Correspondence(
+        source_vertices=source_vertices.astype(np.int64),
+        target_points=target_points,
+        stress=float(data["stress"]) if "stress" in data.files else float("nan"),
+        distortion=float(data["distortion"]) if "distortion" in data.files else float("nan"),
+        weights=weights,
+        levels=tuple(levels),
+        dense=dense,
+    )

@@ -15,6 +15,9 @@ __all__ = ["ErrorReport", "geodesic_errors", "evaluate_map"]
 
 THRESHOLDS = (0.05, 0.1, 0.25)
 
+#: bytes of true-vertex rows :func:`geodesic_errors` keeps in the oracle's cache; more are streamed
+CACHED_TRUTH_ROWS_LIMIT = 256 * 1024**2
+
 
 def geodesic_errors(oracle: GeodesicOracle, points: SurfacePoints, truth: IndexArray) -> FloatArray:
     """Geodesic distance on the target from each mapped point to its true vertex.
@@ -36,8 +39,17 @@ def geodesic_errors(oracle: GeodesicOracle, points: SurfacePoints, truth: IndexA
     mesh = oracle.mesh
     truth = np.asarray(truth, dtype=np.int64)
     corners = mesh.faces[points.faces]  # (N, 3)
-    slots = oracle.slots(truth)
-    vals = oracle.store[slots[:, None], corners].astype(np.float64)
+    vals = np.empty(corners.shape)
+    # rows of the true vertices: cached when they are few (repeated evaluations stay fast),
+    # else a block at a time, since a dense map has one per source vertex (4 M_s M_t bytes)
+    order = np.argsort(truth, kind="stable")
+    unique, first = np.unique(truth[order], return_index=True)
+    if 4 * len(unique) * mesh.n_vertices <= CACHED_TRUTH_ROWS_LIMIT:
+        oracle.slots(unique)
+    groups = np.split(order, first[1:])
+    for start, rows in oracle.row_blocks(unique):
+        for row, members in zip(rows, groups[start : start + len(rows)]):
+            vals[members] = row[corners[members]]
     c, _ = corner_spread(mesh, points)
     d = np.sqrt(np.maximum(np.sum(points.bary * vals**2, axis=1) - c, 0.0))
     return d / np.sqrt(mesh.area)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import warnings
 from collections.abc import Callable
 
@@ -19,6 +20,10 @@ GEODESIC_METHODS = ("fmm", "heat", "pp3d")
 
 #: bytes a full (M, M) float32 matrix may take before ``full_matrix`` refuses
 FULL_MATRIX_LIMIT = 2 * 1024**3
+
+#: bytes the cached rows of one oracle may take before it refuses to cache more: half the
+#: machine's memory (a match of two 87,585-vertex camels peaks at 10.5 GiB, docs/robustness.md)
+ROW_STORE_LIMIT = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // 2
 
 
 def _fast_marching(mesh: TriMesh) -> Callable[[IndexArray], FloatArray]:
@@ -120,8 +125,16 @@ class GeodesicOracle:
 
     def _add(self, vertex_ids: IndexArray) -> None:
         need = self._count + len(vertex_ids)
+        m = self.mesh.n_vertices
+        most_rows = max(ROW_STORE_LIMIT // (4 * m), 1)
+        if need > most_rows:
+            raise GMDSError(
+                f"{self.mesh.name}: caching {need} distance rows of {m} vertices needs "
+                f"{4 * need * m / 1024**3:.1f} GiB, above the {ROW_STORE_LIMIT / 1024**3:.0f} GiB limit; "
+                "ask for fewer samples or points, or use a coarser mesh"
+            )
         if need > len(self._store):
-            grown = np.empty((max(need, 2 * len(self._store)), self.mesh.n_vertices), np.float32)
+            grown = np.empty((min(max(need, 2 * len(self._store)), most_rows), m), np.float32)
             grown[: self._count] = self._store[: self._count]
             self._store = grown
         for start in range(0, len(vertex_ids), 256):
@@ -164,6 +177,29 @@ class GeodesicOracle:
         d = 0.5 * (d + d.T)
         np.fill_diagonal(d, 0.0)
         return d
+
+    def row_blocks(self, vertex_ids: IndexArray, block: int = 256):
+        """Distance rows of many vertices, block by block, without caching the new ones.
+
+        Parameters
+        ----------
+        vertex_ids : (k,) int
+        block : int
+            Rows computed at a time (memory ``4 * block * M`` bytes).
+
+        Yields
+        ------
+        start : int
+            Position in ``vertex_ids`` of the block's first vertex.
+        rows : (b, M) float32
+        """
+        ids = np.asarray(vertex_ids, dtype=np.int64)
+        for start in range(0, len(ids), block):
+            chunk = ids[start : start + block]
+            if self.cached(chunk).all():
+                yield start, self.store[self._slot[chunk]]
+            else:
+                yield start, np.asarray(self._compute(chunk), dtype=np.float32)
 
     def distance_to_set(self, vertex_set: IndexArray) -> FloatArray:
         """Distance from every vertex to the nearest vertex of a set.

@@ -123,6 +123,16 @@ class GMDSOptions:
                 raise GMDSError(message)
 
 
+def _vertex_ids(values, what: str) -> IndexArray:
+    """(k,) int64 from whole numbers; fractional, non-finite or non-numeric ids are refused."""
+    array = np.asarray(values).ravel()
+    if array.dtype.kind in "iu":
+        return array.astype(np.int64)
+    if array.dtype.kind != "f" or not np.all(np.isfinite(array)) or np.any(array != np.round(array)):
+        raise GMDSError(f"{what} must be whole vertex ids, got {array[:5].tolist()}")
+    return array.astype(np.int64)
+
+
 @dataclass(frozen=True, eq=False)
 class GMDSProblem:
     """What to match: an immutable snapshot, so edits in a GUI cannot race a running solve.
@@ -146,8 +156,8 @@ class GMDSProblem:
         if (self.seed_source is None) != (self.seed_target is None):
             raise GMDSError("seeds come in pairs: give source and target ids together")
         if self.seed_source is not None:
-            s = np.asarray(self.seed_source, dtype=np.int64).ravel()
-            t = np.asarray(self.seed_target, dtype=np.int64).ravel()
+            s = _vertex_ids(self.seed_source, "source seeds")
+            t = _vertex_ids(self.seed_target, "target seeds")
             if len(s) != len(t):
                 raise GMDSError(f"{len(s)} source seeds but {len(t)} target seeds: give one target per source")
             if len(s) == 0:
@@ -177,6 +187,11 @@ class GMDSProblem:
                 )
             if mask.all():
                 raise GMDSError("the mask removes every source vertex: paint a smaller region")
+            if mask[self.source.faces].any(axis=1).all():
+                raise GMDSError(
+                    f"the mask leaves no whole triangle of {self.source.name} "
+                    f"({int(mask.sum())} of {self.source.n_vertices} vertices removed): paint a smaller region"
+                )
             if not mask.any():
                 mask = None
             elif self.seed_source is not None and mask[self.seed_source].any():
