@@ -123,26 +123,31 @@ def load_correspondence(path: str | os.PathLike) -> Correspondence:
     """
     path = Path(path)
     try:
-        data = np.load(path, allow_pickle=False)
+        fh = open(path, "rb")
     except FileNotFoundError:
         raise GMDSError(f"{path}: no such correspondence file") from None
-    except Exception as exc:
-        raise GMDSError(f"{path}: not a correspondence file ({exc})") from None
-    if not hasattr(data, "files"):
-        raise GMDSError(f"{path}: holds a single array, not a correspondence; write it with `gmds match`")
-    with data:
-        missing = {"source_vertices", "target_faces", "target_barycentric"} - set(data.files)
-        if missing:
-            raise GMDSError(f"{path}: missing {', '.join(sorted(missing))}; write it with `gmds match`")
+    except OSError as exc:
+        raise GMDSError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    with fh:  # np.load leaves a file it opened itself open when the archive is damaged
         try:
-            return _correspondence_from_arrays(data)
-        except KeyError as exc:
-            raise GMDSError(f"{path}: incomplete correspondence file ({exc.args[0]}); write it again "
-                            "with `gmds match`") from None
-        except GMDSError as exc:
-            raise GMDSError(f"{path}: {exc}; write it again with `gmds match`") from None
-        except Exception as exc:  # a damaged member of the zip archive
-            raise GMDSError(f"{path}: damaged correspondence file ({type(exc).__name__}: {exc})") from None
+            data = np.load(fh, allow_pickle=False)
+        except Exception as exc:
+            raise GMDSError(f"{path}: not a correspondence file ({exc})") from None
+        if not hasattr(data, "files"):
+            raise GMDSError(f"{path}: holds a single array, not a correspondence; write it with `gmds match`")
+        with data:
+            missing = {"source_vertices", "target_faces", "target_barycentric"} - set(data.files)
+            if missing:
+                raise GMDSError(f"{path}: missing {', '.join(sorted(missing))}; write it with `gmds match`")
+            try:
+                return _correspondence_from_arrays(data)
+            except KeyError as exc:
+                raise GMDSError(f"{path}: incomplete correspondence file ({exc.args[0]}); write it again "
+                                "with `gmds match`") from None
+            except GMDSError as exc:
+                raise GMDSError(f"{path}: {exc}; write it again with `gmds match`") from None
+            except Exception as exc:  # a damaged member of the zip archive
+                raise GMDSError(f"{path}: damaged correspondence file ({type(exc).__name__}: {exc})") from None
 
 
 def _surface_points(data, faces_key: str, bary_key: str, rows: slice | None = None) -> SurfacePoints:

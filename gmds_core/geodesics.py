@@ -130,7 +130,7 @@ class GeodesicOracle:
         if need > most_rows:
             raise GMDSError(
                 f"{self.mesh.name}: caching {need} distance rows of {m} vertices needs "
-                f"{4 * need * m / 1024**3:.1f} GiB, above the {ROW_STORE_LIMIT / 1024**3:.0f} GiB limit; "
+                f"{4 * need * m / 1024**2:,.0f} MiB, above the {ROW_STORE_LIMIT / 1024**2:,.0f} MiB limit; "
                 "ask for fewer samples or points, or use a coarser mesh"
             )
         if need > len(self._store):

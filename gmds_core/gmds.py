@@ -312,8 +312,10 @@ def iter_match(
     target_oracle = _reusable(target_oracle, target, options.geodesics)
 
     seeded = problem.seed_source is not None
-    coarse = len(problem.seed_source) if seeded else options.coarse_points
+    coarse = min(len(problem.seed_source) if seeded else options.coarse_points, len(samples))
     sizes = level_sizes(len(samples), options.levels, coarse)
+    if sizes[0] > coarse:  # levels=1: the start still fixes only the coarse points, then eq. (6) adds the rest
+        sizes = [coarse] + sizes
     n_levels = len(sizes)
     source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling
 
