@@ -22,7 +22,7 @@ GEODESIC_METHODS = ("fmm", "heat", "pp3d")
 FULL_MATRIX_LIMIT = 2 * 1024**3
 
 #: bytes the cached rows of one oracle may take before it refuses to cache more: half the
-#: machine's memory (a match of two 87,585-vertex camels peaks at 10.5 GiB, docs/robustness.md)
+#: machine's memory (a match of two 87,585-vertex camels caches 2.8 GiB of rows, docs/robustness.md)
 ROW_STORE_LIMIT = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // 2
 
 
