@@ -61,6 +61,6 @@ def dense_map(
             cand = np.array([int(np.argmin(d_q[j]))])
         idx = nbrs[members]  # (b, k)
         ds = np.take_along_axis(source_rows[:, members].T, idx, axis=1)  # (b, k)
-        cost = np.sum((d_q[idx][:, :, cand] - ds[:, :, None]) ** 2, axis=1)  # (b, c)
+        cost = np.sum((d_q[:, cand][idx] - ds[:, :, None]) ** 2, axis=1)  # (b, c): never (b, k, M_t)
         best[members] = cand[np.argmin(cost, axis=1)]
     return SurfacePoints.from_vertices(target_oracle.mesh, best)
