@@ -81,6 +81,8 @@ class MainWindow(QMainWindow):
         self.document = Document(self)
         self.undo_stack = QUndoStack(self)
         self.views = {role: MeshView(role, self) for role in ROLES}
+        # first of all listeners: the colour, level and calculus views draw on the new mesh
+        self.document.mesh_changed.connect(self._show_mesh)
         splitter = QSplitter(Qt.Orientation.Horizontal)
         for role in ROLES:
             splitter.addWidget(self.views[role])
@@ -736,9 +738,11 @@ class MainWindow(QMainWindow):
         if self.mode_combo.currentIndex() != index:
             self.mode_combo.setCurrentIndex(index)
 
-    def _on_mesh_changed(self, role: str) -> None:
+    def _show_mesh(self, role: str) -> None:
         mesh = self.document.mesh(role)
         self.views[role].set_mesh(mesh, f"{role}: {mesh.name} ({mesh.n_vertices} vertices)" if mesh else role)
+
+    def _on_mesh_changed(self, role: str) -> None:
         self.undo_stack.clear()  # the old edits refer to the old mesh
         self.camera_link.reset()
         self._update_status()

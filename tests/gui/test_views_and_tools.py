@@ -179,3 +179,18 @@ def test_open_by_drop_and_recent_files(qtbot, window, pair_files, tmp_path):
     assert "broken.obj" in window.last_error
     assert window.error_box.isVisible()
     assert doc.path("source") == pair_files[1].resolve()  # the old mesh stays
+
+
+def test_opening_meshes_of_another_size_recolours_the_views(window, tmp_path):
+    # the colour view used to write the new mesh's colours into the old view's array (a
+    # broadcast error in the slot) because it heard of the new mesh before the view did
+    from gmds_core import write_mesh
+    from gmds_core.shapes import humanoid
+
+    small = tmp_path / "small.obj"
+    write_mesh(humanoid(0.5, resolution=1), small)
+    assert window.open_pair(small, small)
+    n = window.document.mesh("source").n_vertices
+    for role, view in window.views.items():
+        assert view.colours().shape == (n, 3)
+        assert non_background_share(view.screenshot()) > 0.01
