@@ -85,8 +85,14 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     # hovering a source vertex marks its image on the target
     view = window.views["source"]
     vertex = frontal_vertex(window, "source", doc.mesh("source").vertices.mean(axis=0) + [0, 0.3, 0])
-    qtbot.mouseMove(view.plotter.interactor, view.display_position(doc.mesh("source").vertices[vertex]))
-    qtbot.waitUntil(lambda: window.views["target"].has_overlay("hover"), timeout=3000)
+    target_xyz = doc.mesh("source").vertices[vertex]
+
+    def marks_the_vertex():  # an earlier mouse position may still be marked: wait for this one
+        return (window.views["target"].has_overlay("hover") and
+                np.linalg.norm(window.views["source"].overlay_positions("hover")[0] - target_xyz) < 0.05)
+
+    qtbot.mouseMove(view.plotter.interactor, view.display_position(target_xyz))
+    qtbot.waitUntil(marks_the_vertex, timeout=3000)
     here = window.views["source"].overlay_positions("hover")[0]
     hovered = int(np.argmin(np.linalg.norm(doc.mesh("source").vertices - here, axis=1)))
     assert np.linalg.norm(here - doc.mesh("source").vertices[vertex]) < 0.05  # the vertex under the mouse
