@@ -31,6 +31,12 @@ class ScriptedStart:
 
         w, args = self.window, self.args
         ok = True
+        if args.quit_when_done:
+            w.prompt_on_close = False  # a scripted run ends without questions
+        scripted = args.session or args.source or args.target or args.quit_when_done
+        if not scripted and w.offer_recovery():  # the last run was killed: its autosave instead of the demo
+            self.finish()
+            return
         if args.session:
             ok = w.open_session(args.session)
         elif args.source or args.target:

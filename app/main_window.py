@@ -6,7 +6,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QSettings, Qt, QTimer, Signal
+from PySide6.QtCore import QCoreApplication, QSettings, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QActionGroup, QImage, QKeySequence, QUndoStack
 from PySide6.QtWidgets import (
     QCheckBox,
@@ -28,6 +28,7 @@ from gmds_core import GMDSError, read_mesh
 from gmds_core.demo import ensure_demo_pair
 
 from .accuracy_panel import AccuracyPanel
+from .autosave import INTERVAL_MS, Autosave, autosave_folder
 from .calculus_actions import CALCULUS_MENU, Calculus
 from .camera_link import CameraLink
 from .correspondence_view import COLOUR_MODES, CorrespondenceView
@@ -44,6 +45,7 @@ from .recent_files import RecentFiles
 from .seed_tool import SeedTool
 from .session import SESSION_SUFFIX, Session, read_session, write_session
 from .solver_worker import JobRunner
+from .unsaved import ChangeTracker
 
 __all__ = ["TOOLS", "MainWindow"]
 
@@ -60,9 +62,20 @@ class MainWindow(QMainWindow):
     Parameters
     ----------
     settings : QSettings, optional
-        Where the recent-files list lives (tests pass a temporary one).
+        Where the recent-files list lives (tests pass a temporary one); its
+        ``autosave/folder`` value, if set, is where the autosave goes.
     assets : path-like
         Folder of the generated demo pair.
+    autosave_dir : path-like, optional
+        Folder of the autosave (default: the setting, else the per-user app-data folder).
+    autosave_interval_ms : int
+        Time between two autosaves while there are unsaved changes.
+
+    Attributes
+    ----------
+    prompt_on_close : bool
+        Ask Save / Discard / Cancel when closing with unsaved changes (a scripted
+        ``--quit-when-done`` start turns it off).
 
     Signals
     -------
@@ -72,7 +85,13 @@ class MainWindow(QMainWindow):
 
     job_ended = Signal(str)
 
-    def __init__(self, settings: QSettings | None = None, assets: str | Path = "assets") -> None:
+    def __init__(
+        self,
+        settings: QSettings | None = None,
+        assets: str | Path = "assets",
+        autosave_dir: str | Path | None = None,
+        autosave_interval_ms: int = INTERVAL_MS,
+    ) -> None:
         super().__init__()
         self.setWindowTitle("GMDS viewer — correspondence between nonrigid surfaces")
         self.resize(1500, 900)
@@ -93,7 +112,8 @@ class MainWindow(QMainWindow):
         self.colours = CorrespondenceView(self.document, self.views)
         self.runner = JobRunner(self)
         self.oracles = OracleCache()
-        self.recent = RecentFiles(settings or QSettings("gmds", "viewer"))
+        settings = settings or QSettings("gmds", "viewer")
+        self.recent = RecentFiles(settings)
         self.session_path: Path | None = None
         self.last_error: str | None = None
         self._error_box: QMessageBox | None = None
@@ -113,6 +133,17 @@ class MainWindow(QMainWindow):
         self._connect()
         self.camera_link.set_linked(True)
         self.set_tool("navigate")
+        self.prompt_on_close = True
+        self._closed = False
+        self.changes = ChangeTracker(self)
+        self.autosave = Autosave(
+            autosave_dir if autosave_dir is not None else autosave_folder(settings),
+            self.current_session,
+            self.changes.unsaved,
+            autosave_interval_ms,
+            self,
+        )
+        self.autosave.failed.connect(lambda text: self.progress.log(f"autosave failed: {text}"))
 
     # ------------------------------------------------------------- building
     def _build_docks(self) -> None:
@@ -441,7 +472,10 @@ class MainWindow(QMainWindow):
         if self.runner.busy:
             self.runner.drop_queued()
             self.runner.cancel()
+        was_saved = not self.changes.unsaved()
         self.document.set_mesh(role, mesh, path)
+        if was_saved:  # a mesh opened into a saved state (its guessed truth, empty seeds) is no change
+            self.changes.mark_saved()
         self.recent.add(role, path)
         self.progress.log(f"{role}: {path} ({mesh.n_vertices} vertices, {mesh.n_faces} faces)")
         return True
@@ -775,13 +809,18 @@ class MainWindow(QMainWindow):
             self.show_error("Cannot save the session", f"{path}: {exc}")
             return False
         self.session_path = path
+        self.changes.mark_saved()
         self.recent.add("session", path)
         self.progress.log(f"session saved to {path}")
         self.show_message(f"session saved to {path}")
         return True
 
-    def open_session(self, path: str | Path) -> bool:
-        """Read a session: meshes, seeds, mask, parameters and result."""
+    def open_session(self, path: str | Path, recovered: bool = False) -> bool:
+        """Read a session: meshes, seeds, mask, parameters and result.
+
+        With ``recovered`` (an autosave), the state counts as unsaved and the file is neither
+        the session to save into nor a recent file.
+        """
         path = Path(path)
         try:
             session = read_session(path)
@@ -812,13 +851,58 @@ class MainWindow(QMainWindow):
         self.params.set_options(session.options)
         self.document.set_options(session.options)
         self.set_colour_mode(session.colour_mode if session.colour_mode in COLOUR_MODES else "shape")
-        self.session_path = path
-        self.recent.add("session", path)
-        self.progress.log(f"session {path} opened")
         if session.result is not None:
             self.document.set_result(session.result)
+        if recovered:
+            self.session_path = None
+            self.changes.mark_unsaved()
+            self.progress.log(f"autosaved session {path} recovered")
+        else:
+            self.session_path = path
+            self.changes.mark_saved()
+            self.recent.add("session", path)
+            self.progress.log(f"session {path} opened")
+        if session.result is not None:
             self.analyse_result()
         return True
+
+    def ask_save_changes(self) -> str:
+        """Ask what to do with unsaved changes: ``"save"``, ``"discard"`` or ``"cancel"``."""
+        buttons = QMessageBox.StandardButton
+        answer = QMessageBox.question(
+            self,
+            "Unsaved changes",
+            "The session has unsaved changes (seeds, mask, parameters or result). Save them?",
+            buttons.Save | buttons.Discard | buttons.Cancel,
+            buttons.Save,
+        )
+        return {buttons.Save: "save", buttons.Discard: "discard"}.get(answer, "cancel")
+
+    def ask_recover(self, path: Path) -> bool:
+        """Ask whether to open the autosave a killed run left behind."""
+        buttons = QMessageBox.StandardButton
+        answer = QMessageBox.question(
+            self,
+            "Recover the last session?",
+            f"The viewer did not close normally last time. Open the autosaved session?\n{path}",
+            buttons.Open | buttons.Discard,
+            buttons.Open,
+        )
+        return answer == buttons.Open
+
+    def offer_recovery(self) -> bool:
+        """If an autosave is left from a killed run, offer to open it; True if it was opened.
+
+        A declined autosave is deleted; one that cannot be read is left in place (named in
+        the error dialog).
+        """
+        path = self.autosave.path
+        if not self.autosave.exists():
+            return False
+        if not self.ask_recover(path):
+            path.unlink(missing_ok=True)
+            return False
+        return self.open_session(path, recovered=True)
 
     def _check_result_fits(self, corr) -> None:
         source, target = self.document.mesh("source"), self.document.mesh("target")
@@ -936,11 +1020,21 @@ class MainWindow(QMainWindow):
             QTimer.singleShot(0, lambda: self.resizeDocks([first], [340], Qt.Orientation.Horizontal))
 
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt API)
-        """Stop the worker, then release the render windows."""
-        self.runner.drop_queued()
-        self.runner.cancel()
-        if not self.runner.wait(60000):
+        """Ask about unsaved changes, stop the worker, remove the autosave, release the render windows."""
+        if not self._closed and self.prompt_on_close and self.changes.unsaved():
+            answer = self.ask_save_changes()
+            if answer == "save":
+                self._save_session_here()
+            if answer == "cancel" or (answer == "save" and self.changes.unsaved()):
+                event.ignore()  # cancelled, or the save failed or was cancelled: keep the window
+                return
+        self._closed = True
+        if self.runner.shutdown(60000):
+            # deliver the ended job's last reports and ending now, while the views still exist
+            QCoreApplication.sendPostedEvents(self.runner)
+        else:
             self.progress.log("the worker did not stop in time")
+        self.autosave.remove()
         self.calculus.sequence.set_playing(False)
         for view in (*self.views.values(), self.calculus.sequence.view):
             view.close_plotter()

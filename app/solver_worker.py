@@ -141,12 +141,26 @@ class JobRunner(QObject):
         """Forget a job waiting for the running one to stop."""
         self._queued = None
 
+    def shutdown(self, msecs: int = 30000) -> bool:
+        """Drop the queued job, stop the running one and wait for its thread (closing the window).
+
+        Returns
+        -------
+        bool
+            Whether the thread has ended (then no running QThread is destroyed with the window).
+        """
+        self.drop_queued()
+        self.cancel()
+        return self.wait(msecs)
+
     def wait(self, msecs: int = 30000) -> bool:
         """Block until the worker thread has ended (for closing the window)."""
         return self._thread.wait(msecs) if self._thread is not None else True
 
     @Slot(object)
     def _on_progress(self, report) -> None:
+        if self.sender() is not self._worker:  # a report of an earlier job, delivered late
+            return
         self._pending.append(report)
 
     @Slot()

@@ -14,6 +14,13 @@ import pytest
 
 os.environ.setdefault("QT_API", "pyside6")
 
+def pytest_configure(config):
+    from PySide6.QtCore import QStandardPaths
+
+    # windows made without an autosave folder setting never touch the user's data
+    QStandardPaths.setTestModeEnabled(True)
+
+
 HAS_DISPLAY = bool(os.environ.get("DISPLAY")) or shutil.which("Xvfb") is not None
 
 
@@ -51,7 +58,9 @@ def window(qtbot, tmp_path, pair_files):
     from app.main_window import MainWindow
 
     settings = QSettings(str(tmp_path / "settings.ini"), QSettings.Format.IniFormat)
+    settings.setValue("autosave/folder", str(tmp_path / "autosave"))
     win = MainWindow(settings=settings, assets=tmp_path / "assets")
+    win.ask_save_changes = lambda: "discard"  # closing at teardown never waits for a dialog
     qtbot.addWidget(win)
     win.resize(1400, 850)
     with qtbot.waitExposed(win):
