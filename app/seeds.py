@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gmds_core import GMDSError
+from gmds_core.vertex_files import parse_seeds
 
 __all__ = ["SeedPairs", "parse_seed_pairs"]
 
@@ -67,14 +67,5 @@ def parse_seed_pairs(text: str) -> SeedPairs:
     GMDSError
         On any other form or unequal counts.
     """
-    try:
-        left, right = text.split(":")
-        src = [int(v) for v in left.split(",") if v.strip()]
-        tgt = [int(v) for v in right.split(",") if v.strip()]
-    except ValueError:
-        raise GMDSError(
-            f"seeds {text!r}: write source ids, a colon, target ids, e.g. 12,40,77:3,99,150"
-        ) from None
-    if len(src) != len(tgt):
-        raise GMDSError(f"seeds {text!r}: {len(src)} source ids but {len(tgt)} target ids")
-    return SeedPairs(tuple(zip(src, tgt, strict=True)))
+    src, tgt = parse_seeds(text, label="seeds")
+    return SeedPairs(tuple(zip(src.tolist(), tgt.tolist(), strict=True)))

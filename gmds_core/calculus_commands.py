@@ -217,7 +217,7 @@ def _save_basis(basis, path: Path) -> None:
 def _cmd_sequence(args) -> int:
     from tqdm import tqdm
 
-    from .cli import _read_mask
+    from .vertex_files import read_mask
     from .sequence import frames_in_folder, iter_texture_propagation
 
     from .sequence_dask_command import run_dask_sequence, wants_dask
@@ -231,7 +231,7 @@ def _cmd_sequence(args) -> int:
         write_texture(image, image_path)
         reference, image = replace(reference, texture_path=str(image_path.resolve())), None
     frames = frames_in_folder(args.folder, exclude=[args.reference])
-    mask = _read_mask(args.mask_source, reference.n_vertices) if args.mask_source else None
+    mask = read_mask(args.mask_source, reference.n_vertices) if args.mask_source else None
     if dask:
         return run_dask_sequence(args, reference, colors, frames, mask, out)
     steps = iter_texture_propagation(reference, frames, _solver_options(args), reference_mask=mask,

@@ -6,7 +6,6 @@ import argparse
 import sys
 import tempfile
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -18,48 +17,9 @@ from .evaluation import evaluate_map
 from .geodesics import GEODESIC_METHODS, GeodesicOracle
 from .gmds import GMDSOptions, GMDSProblem, iter_match
 from .optimize import OPTIMIZERS
+from .vertex_files import parse_seeds, read_mask, read_vertex_ids
 
 __all__ = ["main"]
-
-
-def _parse_seeds(text: str) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        left, right = text.split(":")
-        src = np.array([int(v) for v in left.split(",") if v.strip()], dtype=np.int64)
-        tgt = np.array([int(v) for v in right.split(",") if v.strip()], dtype=np.int64)
-    except ValueError:
-        raise GMDSError(f"--seeds {text!r}: write source ids, a colon, target ids, e.g. 12,40,77:3,99,150") from None
-    if len(src) != len(tgt):
-        raise GMDSError(f"--seeds {text!r}: {len(src)} source ids but {len(tgt)} target ids")
-    return src, tgt
-
-
-def _read_ids(path: str | Path, what: str, n_vertices: int, mesh_name: str) -> np.ndarray:
-    """0-based vertex ids, one a line, each checked against ``n_vertices``.
-
-    Raises
-    ------
-    GMDSError
-        When the file is missing, empty, not whole numbers, or an id is out of range.
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise GMDSError(f"{p}: no such {what} file")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # numpy's "input contained no data"
-            ids = np.loadtxt(p, dtype=np.int64, ndmin=1)
-    except (ValueError, OverflowError):
-        raise GMDSError(f"{p}: a {what} file holds 0-based vertex ids (whole numbers), one a line") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GMDSError(f"{p}: cannot read the {what} file ({exc})") from None
-    if ids.ndim != 1 or len(ids) == 0:
-        raise GMDSError(f"{p}: the {what} file holds no vertex ids (one 0-based id a line)")
-    bad = ids[(ids < 0) | (ids >= n_vertices)]
-    if len(bad):
-        raise GMDSError(f"{p}: vertex id {int(bad[0])} is out of range ({mesh_name} has {n_vertices} vertices, "
-                        f"ids 0..{n_vertices - 1})")
-    return ids
 
 
 def _check_output(path: str | Path) -> Path:
@@ -83,31 +43,13 @@ def _check_output(path: str | Path) -> Path:
     return p
 
 
-def _read_mask(path: str, n_vertices: int) -> np.ndarray:
-    p = Path(path)
-    if not p.is_file():
-        raise GMDSError(f"{p}: no such mask file")
-    if p.suffix == ".npy":
-        try:
-            mask = np.load(p, allow_pickle=False)
-        except Exception as exc:
-            raise GMDSError(f"{p}: not a .npy array ({exc})") from None
-        if mask.dtype != bool or mask.shape != (n_vertices,):
-            raise GMDSError(f"{p}: expected a boolean array of shape ({n_vertices},), got {mask.dtype} {mask.shape}")
-        return mask
-    ids = _read_ids(p, "mask", n_vertices, "the source")
-    mask = np.zeros(n_vertices, dtype=bool)
-    mask[ids] = True
-    return mask
-
-
 def _read_truth(spec: str, corr, n_source: int, n_target: int) -> np.ndarray:
     if spec == "identity":
         return corr.source_vertices
     p = Path(spec)
     if not p.is_file():
         raise GMDSError(f"--gt {spec}: give 'identity' or a file of 0-based target ids, one per source vertex")
-    truth = _read_ids(p, "ground-truth", n_target, "the target")
+    truth = read_vertex_ids(p, "ground-truth", n_target, "the target")
     if len(truth) != n_source:
         raise GMDSError(f"{p}: {len(truth)} lines but the source has {n_source} vertices")
     return truth[corr.source_vertices]
@@ -141,8 +83,8 @@ def _cmd_match(args) -> int:
     _check_output(args.output)
     source = read_mesh(args.source, largest_component=args.largest_component)
     target = read_mesh(args.target, largest_component=args.largest_component)
-    seeds = _parse_seeds(args.seeds) if args.seeds else (None, None)
-    mask = _read_mask(args.mask_source, source.n_vertices) if args.mask_source else None
+    seeds = parse_seeds(args.seeds) if args.seeds else (None, None)
+    mask = read_mask(args.mask_source, source.n_vertices) if args.mask_source else None
     options = GMDSOptions(
         n_samples=args.samples, levels=args.levels, p=args.p, optimizer=args.optimizer,
         max_iterations=args.iterations, geodesics=args.geodesics, dense=args.dense, seed=args.seed,
@@ -175,7 +117,7 @@ def _cmd_evaluate(args) -> int:
         raise GMDSError(f"ground truth refers to target vertices beyond {target.name}'s {target.n_vertices}")
     symmetry = None
     if args.symmetry:
-        symmetry = _read_ids(args.symmetry, "symmetry", target.n_vertices, "the target")
+        symmetry = read_vertex_ids(args.symmetry, "symmetry", target.n_vertices, "the target")
         if len(symmetry) != target.n_vertices:
             raise GMDSError(f"{args.symmetry}: {len(symmetry)} lines but the target has {target.n_vertices} vertices")
     oracle = GeodesicOracle(target, args.geodesics)
