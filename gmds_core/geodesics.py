@@ -6,6 +6,7 @@ import os
 import warnings
 from collections.abc import Callable
 
+import numba
 import numpy as np
 
 from .errors import GMDSError, MeshWarning
@@ -78,8 +79,10 @@ class GeodesicOracle:
             method = "heat"
         self.mesh = mesh
         self.method = method
+        self._threads = 1
         if method == "fmm":
             self._compute = FastMarchingSolver(mesh).distances
+            self._threads = numba.get_num_threads()
         elif method == "heat":
             self._compute = HeatMethodSolver(mesh).distances
         else:
@@ -120,8 +123,23 @@ class GeodesicOracle:
         ids = np.asarray(vertex_ids, dtype=np.int64)
         missing = np.unique(ids[self._slot[ids] < 0])
         if len(missing):
-            self._add(missing)
+            self._add(self._padded(missing))
         return self._slot[ids]
+
+    def _padded(self, missing: IndexArray) -> IndexArray:
+        """``missing`` and, up to a multiple of the thread count, uncached neighbours.
+
+        Fast marching runs the sources of a batch on parallel threads, so a batch of
+        one row costs about as much as two: the spare thread computes the row of a
+        neighbour, which a moving point is likely to ask for next.
+        """
+        spare = -len(missing) % self._threads
+        if spare == 0 or len(missing) > 64:
+            return missing
+        adjacency = self.mesh.vertex_adjacency
+        near = np.unique(np.concatenate([adjacency.indices[adjacency.indptr[v] : adjacency.indptr[v + 1]] for v in missing]))
+        near = near[(self._slot[near] < 0) & ~np.isin(near, missing)]
+        return np.concatenate([missing, near[:spare]])
 
     def _add(self, vertex_ids: IndexArray) -> None:
         need = self._count + len(vertex_ids)

@@ -18,6 +18,8 @@ from .surface_walk import feasible_directions, walk
 __all__ = ["OPTIMIZERS", "StepReport", "minimize"]
 
 OPTIMIZERS = ("cg", "steepest", "block")
+INITIAL_STEP = 0.05
+_CAUTIOUS = True
 
 
 @dataclass(frozen=True)
@@ -44,15 +46,19 @@ class StepReport:
 
 
 def _armijo(objective, points, current: Evaluation, direction, alpha, gamma, beta, max_halvings=30):
-    """Largest ``alpha * beta**k`` giving sufficient decrease along ``direction``."""
+    """Largest ``alpha * beta**k`` giving sufficient decrease along ``direction``.
+
+    Returns the step, the trial points, the transported direction, their evaluation
+    and ``k`` (0 when the first trial was accepted).
+    """
     slope = float(np.sum(direction * current.gradient))
-    for _ in range(max_halvings):
+    for halvings in range(max_halvings):
         trial, transported = walk(objective.oracle.mesh, points, alpha * direction)
         evaluation = objective(trial, gradient=False)
         if current.value - evaluation.value >= -gamma * alpha * slope:
-            return alpha, trial, transported / alpha, evaluation
+            return alpha, trial, transported / alpha, evaluation, halvings
         alpha *= beta
-    return 0.0, points, direction, current
+    return 0.0, points, direction, current, max_halvings
 
 
 def minimize(
@@ -104,21 +110,24 @@ def minimize(
         return (yield from _block_coordinate(objective, points, max_iterations, tolerance, gamma, beta, initial_step))
     n = len(points)
     if initial_step is None:
-        initial_step = 0.05 * float(objective.source_distances.sum() / max(n * (n - 1), 1))
+        initial_step = INITIAL_STEP * float(objective.source_distances.sum() / max(n * (n - 1), 1))
     points = points.off_corners()
     current = objective(points)
     direction = -current.gradient
     gnorm = np.linalg.norm(current.gradient, axis=1).max()
     alpha = initial_step / max(gnorm, 1e-300)
-    slow = 0
+    slow, grow = 0, True
     mesh = objective.oracle.mesh
     for iteration in range(1, max_iterations + 1):
         direction = feasible_directions(mesh, points, direction)
         if float(np.sum(direction * current.gradient)) >= 0:
             direction = feasible_directions(mesh, points, -current.gradient)
-        alpha, trial, transported, evaluation = _armijo(
-            objective, points, current, direction, alpha / beta, gamma, beta
+        # try a longer step only after the last one was accepted at once: every rejected
+        # trial costs geodesic rows at points far off (two thirds of all rows otherwise)
+        alpha, trial, transported, evaluation, halvings = _armijo(
+            objective, points, current, direction, alpha / beta if grow else alpha, gamma, beta
         )
+        grow = halvings == 0 or not _CAUTIOUS
         if alpha == 0.0:
             steepest = feasible_directions(mesh, points, -current.gradient)
             if method == "cg" and np.any(direction != steepest):

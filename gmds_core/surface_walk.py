@@ -9,6 +9,7 @@ along the edge with the tangential part of its direction. Points never leave the
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .mesh import TriMesh
 from .surface_points import SurfacePoints
@@ -19,17 +20,97 @@ __all__ = ["walk"]
 MAX_CROSSINGS = 200
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Row-wise cross product of (n, 3) arrays (numpy's cross costs more than the walk step)."""
-    return np.stack(
-        [a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-         a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]],
-        axis=1,
-    )
+@njit(cache=True, nogil=True, inline="always")
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def _project_to_plane(vectors: FloatArray, normals: FloatArray) -> FloatArray:
-    return vectors - np.sum(vectors * normals, axis=1, keepdims=True) * normals
+@njit(cache=True, nogil=True)
+def _walk(faces, bary, direction, remaining, mesh_faces, vertices, normals, bary_grads,
+          nbr_face, nbr_corner, tiny_rate):
+    """Walk every point in place: ``faces`` (N,), ``bary`` (N, 3), unit ``direction`` (N, 3)."""
+    rate = np.empty(3)
+    e = np.empty(3)
+    across_old = np.empty(3)
+    across_new = np.empty(3)
+    for i in range(len(faces)):
+        f = faces[i]
+        rem = remaining[i]
+        slid = False  # the last crossing was a slide along a boundary edge
+        u = bary[i]
+        d = direction[i]
+        for _ in range(MAX_CROSSINGS):
+            if rem <= 0.0:
+                break
+            edge, tmin = -1, np.inf
+            for a in range(3):
+                rate[a] = _dot(bary_grads[f, a], d)
+                if rate[a] < -tiny_rate and u[a] / -rate[a] < tmin:
+                    edge, tmin = a, u[a] / -rate[a]
+            arrive = tmin >= rem
+            step = rem if arrive else tmin
+            for a in range(3):
+                u[a] = max(u[a] + step * rate[a], 0.0)
+            if not arrive:
+                u[edge] = 0.0
+            total = u[0] + u[1] + u[2]
+            for a in range(3):
+                u[a] /= total
+            rem -= step
+            if arrive:
+                break
+            corner_a, corner_b = (edge + 1) % 3, (edge + 2) % 3
+            va, vb = mesh_faces[f, corner_a], mesh_faces[f, corner_b]
+            for x in range(3):
+                e[x] = vertices[vb, x] - vertices[va, x]
+            norm = np.sqrt(_dot(e, e))
+            for x in range(3):
+                e[x] /= norm
+            along = _dot(d, e)
+            nf = nbr_face[f, edge]
+            if nf < 0:
+                # in a boundary corner the slide along one edge runs straight into the other:
+                # two boundary crossings without moving in between mean the point is stuck
+                if abs(along) <= 1e-6 or (slid and step <= 0.0):
+                    rem = 0.0
+                    d[:] = 0.0
+                else:
+                    d[:] = e * np.sign(along)
+                    rem *= abs(along)
+                slid = True
+                continue
+            slid = False
+            # barycentric coordinates of the crossing point in the new face
+            ua, ub = u[corner_a], u[corner_b]
+            for a in range(3):
+                w = mesh_faces[nf, a]
+                u[a] = ua if w == va else (ub if w == vb else 0.0)
+            # unfold: keep the component along the edge, turn the across-edge part
+            _cross_into(e, normals[f], across_old)
+            if _dot(across_old, d) < 0:
+                across_old *= -1.0
+            _cross_into(e, normals[nf], across_new)
+            o = mesh_faces[nf, nbr_corner[f, edge]]
+            away = 0.0
+            for x in range(3):
+                away += across_new[x] * (vertices[o, x] - vertices[va, x])
+            if away < 0:
+                across_new *= -1.0
+            part = _dot(d, across_old)
+            for x in range(3):
+                d[x] = along * e[x] + part * across_new[x]
+            norm = max(np.sqrt(_dot(d, d)), 1e-300)
+            for x in range(3):
+                d[x] /= norm
+            f = nf
+        faces[i] = f
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _cross_into(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
 
 
 def walk(
@@ -54,103 +135,17 @@ def walk(
         The displacement carried along the path into the end triangle's plane
         (same length), for conjugate-gradient directions.
     """
-    faces = points.faces.copy()
-    u = points.bary.copy()
+    faces = points.faces.astype(np.int64)
+    u = points.bary.astype(np.float64)
     normals = mesh.face_normals
-    vec = _project_to_plane(np.asarray(displacement, dtype=np.float64), normals[faces])
+    vec = np.asarray(displacement, dtype=np.float64)
+    n = normals[faces]
+    vec = vec - np.sum(vec * n, axis=1, keepdims=True) * n
     length = np.linalg.norm(vec, axis=1)
-    remaining = length.copy()
     direction = np.divide(vec, length[:, None], out=np.zeros_like(vec), where=length[:, None] > 0)
-    active = remaining > 0
     nbr_face, nbr_corner = mesh.face_adjacency
-    tiny_rate = 1e-10 / max(mesh.mean_edge_length, 1e-300)
-    slid = np.zeros(len(faces), dtype=bool)  # the last crossing was a slide along a boundary edge
-
-    for _ in range(MAX_CROSSINGS):
-        idx = np.flatnonzero(active)
-        if len(idx) == 0:
-            break
-        f = faces[idx]
-        rate = np.einsum("kax,kx->ka", mesh.barycentric_gradients[f], direction[idx])
-        ui = u[idx]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tau = np.where(rate < -tiny_rate, ui / -rate, np.inf)
-        edge = np.argmin(tau, axis=1)
-        tmin = tau[np.arange(len(idx)), edge]
-        rem = remaining[idx]
-        arrive = tmin >= rem
-        step = np.where(arrive, rem, tmin)
-        ui = ui + step[:, None] * rate
-        cross = ~arrive
-        ui[np.flatnonzero(cross), edge[cross]] = 0.0
-        ui = np.clip(ui, 0.0, None)
-        ui /= ui.sum(axis=1, keepdims=True)
-        u[idx] = ui
-        remaining[idx] = rem - step
-        active[idx[arrive]] = False
-        if not cross.any():
-            break
-
-        c = idx[cross]
-        ce = edge[cross]
-        cf = faces[c]
-        nf = nbr_face[cf, ce]
-        corner_a = (ce + 1) % 3
-        corner_b = (ce + 2) % 3
-        va = mesh.faces[cf, corner_a]
-        vb = mesh.faces[cf, corner_b]
-        e = mesh.vertices[vb] - mesh.vertices[va]
-        e /= np.linalg.norm(e, axis=1, keepdims=True)
-        d_old = direction[c]
-        along = np.sum(d_old * e, axis=1)
-
-        boundary = nf < 0
-        if boundary.any():
-            b = c[boundary]
-            slide = along[boundary]
-            new_dir = slide[:, None] * e[boundary]
-            keep = np.abs(slide) > 1e-6
-            # in a boundary corner the slide along one edge runs straight into the other:
-            # two boundary crossings without moving in between mean the point is stuck
-            keep &= ~(slid[b] & (step[cross][boundary] <= 0))
-            direction[b] = np.divide(
-                new_dir, np.abs(slide)[:, None], out=np.zeros_like(new_dir), where=keep[:, None]
-            )
-            remaining[b] *= np.abs(slide)
-            active[b[~keep]] = False
-            slid[b] = True
-
-        inner = ~boundary
-        if inner.any():
-            k = c[inner]
-            slid[k] = False
-            f_old, f_new = cf[inner], nf[inner]
-            va_i, vb_i = va[inner], vb[inner]
-            e_i, along_i = e[inner], along[inner]
-            # barycentric coordinates of the crossing point in the new face
-            u_old = u[k]
-            ua = u_old[np.arange(len(k)), corner_a[inner]]
-            ub = u_old[np.arange(len(k)), corner_b[inner]]
-            new_faces = mesh.faces[f_new]
-            u_new = np.zeros((len(k), 3))
-            u_new[new_faces == va_i[:, None]] = ua
-            u_new[new_faces == vb_i[:, None]] = ub
-            # unfold: keep the component along the edge, turn the across-edge part
-            n_old, n_new = normals[f_old], normals[f_new]
-            across_old = _cross(e_i, n_old)
-            flip = np.sum(across_old * direction[k], axis=1) < 0
-            across_old[flip] *= -1
-            across_new = _cross(e_i, n_new)
-            opposite = mesh.vertices[new_faces[np.arange(len(k)), nbr_corner[f_old, edge[cross][inner]]]]
-            away = np.sum(across_new * (opposite - mesh.vertices[va_i]), axis=1) < 0
-            across_new[away] *= -1
-            across_part = np.sum(direction[k] * across_old, axis=1)
-            d_new = along_i[:, None] * e_i + across_part[:, None] * across_new
-            d_new /= np.maximum(np.linalg.norm(d_new, axis=1, keepdims=True), 1e-300)
-            faces[k] = f_new
-            u[k] = u_new
-            direction[k] = d_new
-
+    _walk(faces, u, direction, length.copy(), mesh.faces, mesh.vertices, normals,
+          mesh.barycentric_gradients, nbr_face, nbr_corner, 1e-10 / max(mesh.mean_edge_length, 1e-300))
     return SurfacePoints(faces, u), direction * length[:, None]
 
 
