@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
+from face_data import lip_mask  # noqa: E402
 from gmds_core import (  # noqa: E402
     GMDSOptions,
     SurfacePoints,
@@ -168,29 +169,6 @@ def face_average(cache: Path) -> None:
     render_row(shown + [avg, caricature], [image] * 5,
                ["neutral", "identity000 (via map)", "identity001 (via map)", "average",
                 "identity000 caricature x2"], OUT / "face_average_caricature.png", "front")
-
-
-def lip_mask(face: TriMesh, radius: float = 0.8) -> np.ndarray:
-    """(M,) bool: vertices within ``radius`` (cm) of the mouth's boundary loop.
-
-    The mouth loop is the boundary component nearest to the inner-lip landmarks (60-67 of
-    the 68-point scheme in faces/landmarks.txt)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
-
-    edges, counts = face.edge_face_counts
-    rim = edges[counts == 1]
-    verts, inv = np.unique(rim, return_inverse=True)
-    inv = inv.reshape(-1, 2)
-    graph = coo_matrix((np.ones(len(inv)), (inv[:, 0], inv[:, 1])), shape=(len(verts),) * 2)
-    _, label = connected_components(graph, directed=False)
-    landmarks = np.loadtxt(DATA / "faces" / "landmarks.txt", dtype=np.int64)
-    inner_lips = face.vertices[landmarks[60:68]].mean(axis=0)
-    nearest = np.argmin(np.linalg.norm(face.vertices[verts] - inner_lips, axis=1))
-    mouth = verts[label == label[nearest]]
-    distance, _ = cKDTree(face.vertices[mouth]).query(face.vertices)
-    return distance <= radius
 
 
 def virtual_makeup(frames: list[str], cache: Path) -> None:

@@ -18,8 +18,6 @@ from .surface_walk import feasible_directions, walk
 __all__ = ["OPTIMIZERS", "StepReport", "minimize"]
 
 OPTIMIZERS = ("cg", "steepest", "block")
-INITIAL_STEP = 0.05
-_CAUTIOUS = True
 
 
 @dataclass(frozen=True)
@@ -110,7 +108,7 @@ def minimize(
         return (yield from _block_coordinate(objective, points, max_iterations, tolerance, gamma, beta, initial_step))
     n = len(points)
     if initial_step is None:
-        initial_step = INITIAL_STEP * float(objective.source_distances.sum() / max(n * (n - 1), 1))
+        initial_step = 0.05 * float(objective.source_distances.sum() / max(n * (n - 1), 1))
     points = points.off_corners()
     current = objective(points)
     direction = -current.gradient
@@ -127,7 +125,7 @@ def minimize(
         alpha, trial, transported, evaluation, halvings = _armijo(
             objective, points, current, direction, alpha / beta if grow else alpha, gamma, beta
         )
-        grow = halvings == 0 or not _CAUTIOUS
+        grow = halvings == 0
         if alpha == 0.0:
             steepest = feasible_directions(mesh, points, -current.gradient)
             if method == "cg" and np.any(direction != steepest):
