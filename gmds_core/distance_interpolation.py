@@ -170,7 +170,7 @@ class CornerBlockCache:
     def __call__(self, oracle: GeodesicOracle, corners: IndexArray) -> FloatArray:
         """(3N, 3N) block for the (N, 3) corner vertex ids."""
         flat = np.ascontiguousarray(corners, dtype=np.int64).ravel()
-        slots = oracle.slots(flat)
+        slots = oracle.slots(flat, speculate=True)
         store = oracle.store  # taken after slots(): computing rows may reallocate it
         if flat.shape != self._corners.shape:
             self._block = np.empty((flat.size, flat.size))

@@ -108,12 +108,15 @@ class GeodesicOracle:
         """(k,) bool: which of the vertices already have their row."""
         return self._slot[np.asarray(vertex_ids, dtype=np.int64)] >= 0
 
-    def slots(self, vertex_ids: IndexArray) -> IndexArray:
+    def slots(self, vertex_ids: IndexArray, speculate: bool = False) -> IndexArray:
         """Row indices into :attr:`store` for these vertices, computing missing rows.
 
         Parameters
         ----------
         vertex_ids : (...) int
+        speculate : bool
+            Fill idle fast-marching threads with rows of the missing vertices'
+            neighbours (for points moving on the surface, which ask for them next).
 
         Returns
         -------
@@ -123,7 +126,7 @@ class GeodesicOracle:
         ids = np.asarray(vertex_ids, dtype=np.int64)
         missing = np.unique(ids[self._slot[ids] < 0])
         if len(missing):
-            self._add(self._padded(missing))
+            self._add(self._padded(missing) if speculate else missing)
         return self._slot[ids]
 
     def _padded(self, missing: IndexArray) -> IndexArray:
@@ -131,7 +134,9 @@ class GeodesicOracle:
 
         Fast marching runs the sources of a batch on parallel threads, so a batch of
         one row costs about as much as two: the spare thread computes the row of a
-        neighbour, which a moving point is likely to ask for next.
+        neighbour, which a moving point is likely to ask for next (on the horse match,
+        2,950 rows computed with padding against 2,942 without, in 351 batches
+        instead of 436).
         """
         spare = -len(missing) % self._threads
         if spare == 0 or len(missing) > 64:

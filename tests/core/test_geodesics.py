@@ -121,3 +121,20 @@ def test_fast_marching_rows_are_lipschitz(sphere):
     a, b = oracle.rows(e[:, 0]), oracle.rows(e[:, 1])
     length = np.linalg.norm(sphere.vertices[e[:, 0]] - sphere.vertices[e[:, 1]], axis=1)
     assert np.max(np.abs(a - b) / length[:, None]) < 1.0 + 1e-3
+
+
+def test_speculative_rows_fill_idle_threads_with_true_neighbour_rows(sphere, monkeypatch):
+    oracle = GeodesicOracle(sphere, "fmm")
+    monkeypatch.setattr(oracle, "_threads", 2)
+    slot = oracle.slots(np.array([7]), speculate=True)
+    cached = np.flatnonzero(oracle.cached(np.arange(sphere.n_vertices)))
+    assert len(cached) == 2 and 7 in cached
+    (neighbour,) = cached[cached != 7]
+    assert sphere.vertex_adjacency[7, neighbour] > 0
+    fresh = GeodesicOracle(sphere, "fmm")
+    np.testing.assert_array_equal(oracle.store[slot[0]], fresh.rows([7])[0].astype(np.float32))
+    np.testing.assert_array_equal(oracle.rows([neighbour]), fresh.rows([neighbour]))
+    assert oracle.rows_computed == 2  # the neighbour's row was not computed again
+    far = int(np.argmax(fresh.rows([7])[0]))
+    oracle.slots(np.array([far]))
+    assert oracle.rows_computed == 3  # no speculation unless asked
