@@ -8,7 +8,7 @@ from .geodesics import GeodesicOracle
 from .mesh import TriMesh
 from .typed import BoolArray, FloatArray, IndexArray
 
-__all__ = ["boundary_weights", "consistency_weights", "crop"]
+__all__ = ["boundary_weights", "consistency_weights", "crop", "rim_band"]
 
 
 def crop(mesh: TriMesh, removed: BoolArray) -> tuple[TriMesh, IndexArray]:
@@ -94,3 +94,42 @@ def boundary_weights(
     w = (to_boundary[:, None] + to_boundary[None, :] >= d).astype(np.float64)
     np.fill_diagonal(w, 0.0)
     return w
+
+
+def rim_band(mesh: TriMesh, near: FloatArray, radius: float) -> BoolArray:
+    """A mask of the vertices within ``radius`` of the boundary loop nearest a point.
+
+    For a face scanned with an open mouth, the loop nearest the inner lips is the mouth's
+    rim and the band around it masks the lips (Section 4, Fig. 6).
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        With at least one boundary loop.
+    near : (3,) float
+        A point near the wanted loop (for example the mean of the inner-lip landmarks).
+    radius : float
+        Band half-width, in the mesh's units (Euclidean distance to the loop's vertices).
+
+    Returns
+    -------
+    (M,) bool
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    from .errors import GMDSError
+
+    edges, counts = mesh.edge_face_counts
+    rim = edges[counts == 1]
+    if len(rim) == 0:
+        raise GMDSError(f"{mesh.name} is closed: it has no boundary loop to mask around")
+    verts, inverse = np.unique(rim, return_inverse=True)
+    inverse = inverse.reshape(-1, 2)
+    graph = coo_matrix((np.ones(len(inverse)), (inverse[:, 0], inverse[:, 1])), shape=(len(verts),) * 2)
+    _, label = connected_components(graph, directed=False)
+    nearest = np.argmin(np.linalg.norm(mesh.vertices[verts] - np.asarray(near, dtype=np.float64), axis=1))
+    loop = verts[label == label[nearest]]
+    distance, _ = cKDTree(mesh.vertices[loop]).query(mesh.vertices)
+    return distance <= radius
