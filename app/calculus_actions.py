@@ -25,7 +25,7 @@ from .animation_export import write_gif
 from .blend_panel import BlendPanel
 from .ensemble_panel import EnsemblePanel
 from .ensemble_shapes import EnsembleShapes
-from .sequence_job import SequenceJob
+from .sequence_job import SequenceJob, SequenceRun
 from .sequence_panel import SequencePanel
 from .shape_display import ShapeDisplay
 from .texture_view import TEXTURE_KINDS, TextureView, paint
@@ -85,6 +85,10 @@ class Calculus(QObject):
         self.ensemble.clear_requested.connect(self.clear_ensemble)
         self.ensemble.export_requested.connect(self._ask_export_ensemble_shape)
         self.sequence.paint_requested.connect(self._ask_paint_sequence)
+        self.sequence.cancel_requested.connect(window.cancel)
+        self.sequence.output_folder_requested.connect(self._ask_sequence_output)
+        window.runner.progress.connect(self._on_job_progress)
+        window.runner.idle.connect(self._on_runner_idle)
         self.sequence.export_frames_requested.connect(self._ask_export_frames)
         self.sequence.export_gif_requested.connect(self._ask_export_sequence_gif)
 
@@ -425,10 +429,13 @@ class Calculus(QObject):
         )
 
     # ------------------------------------------------------------- sequence
-    def paint_sequence(self, frames) -> bool:
-        """Start painting frames (a folder, or a list of mesh files) with the source's texture.
+    def paint_sequence(self, frames, run: SequenceRun | None = None) -> bool:
+        """Start painting frames (a folder, or a list of mesh files) with the source's texture, on Dask.
 
         The source is the reference (it carries the lip mask); its texture is the chosen one.
+        ``run`` (default: the sequence panel's choices) says which cluster, chain or
+        independent, and the output folder, where each frame is written when done; frames
+        already there are kept and not painted again.
         """
         doc = self.w.document
         try:
@@ -442,6 +449,8 @@ class Calculus(QObject):
                 raise GMDSError("no frames to paint")
             reference = paint(source, self.texture.kind)
             options = self.w.params.options()
+            run = run or self.sequence.run_form.settings()
+            job = SequenceJob(reference, frames, options, doc.mask, run)
         except GMDSError as exc:
             self.w.show_error("Cannot paint the sequence", str(exc))
             return False
@@ -451,19 +460,40 @@ class Calculus(QObject):
             )
             return False
         self.sequence_image = reference.image
-        self.w.runner.start(SequenceJob(reference, frames, options, doc.mask))
+        self.sequence.run_form.show_starting(len(frames), run.where())
+        self.sequence.run_form.set_running(True)
+        self.w.runner.start(job)
         self.w.progress.log(
             f"sequence: painting {len(frames)} frames with the "
-            f"{TEXTURE_KINDS[self.texture.kind].lower()} of {source.name}"
+            f"{TEXTURE_KINDS[self.texture.kind].lower()} of {source.name} on {run.where()}"
+            f"{', chained' if run.chain else ''}, into {job.out_dir}"
         )
         return True
 
+    def _on_job_progress(self, _reports) -> None:
+        job = self.w.runner.job
+        if isinstance(job, SequenceJob) and job.progress is not None:
+            self.sequence.run_form.show_progress(job.progress)
+
+    def _on_runner_idle(self) -> None:
+        self.sequence.run_form.set_running(False)
+
     def sequence_ended(self, job, outcome: str) -> None:
-        """Show the frames a sequence job painted (all of them, or those before a cancel or failure)."""
+        """Show the frames done (this run's and earlier runs' in the output folder), and the failures."""
+        form = self.sequence.run_form
+        if job.progress is not None:
+            form.show_progress(job.progress)
+        form.show_ended(outcome)
         if job.painted:
             self.raise_panel(self.sequence)
             self.sequence.set_frames(job.painted, self.sequence_image)
-        self.w.progress.log(f"sequence {outcome}: {len(job.painted)} of {len(job.frames)} frames painted")
+        for note in job.notes:
+            self.w.progress.log(f"sequence: {note}")
+        failed = job.progress.failed if job.progress is not None else ()
+        self.w.progress.log(
+            f"sequence {outcome}: {len(job.painted)} of {len(job.frames)} frames painted in {job.out_dir}"
+            + (f"; {len(failed)} failed: {', '.join(o.name for o in failed)}" if failed else "")
+        )
 
     def export_frames(self, folder: str | Path) -> int:
         """Write every painted frame as a textured OBJ into ``folder``; returns the count."""
@@ -509,6 +539,11 @@ class Calculus(QObject):
         )
         if folder:
             self.paint_sequence(folder)
+
+    def _ask_sequence_output(self) -> None:
+        folder = QFileDialog.getExistingDirectory(self.w, "Folder for the frames' maps and textured OBJs")
+        if folder:
+            self.sequence.run_form.set_output(folder)
 
     def _ask_export_frames(self) -> None:
         folder = QFileDialog.getExistingDirectory(self.w, "Folder for the painted frames")

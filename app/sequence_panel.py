@@ -1,8 +1,9 @@
 """Playback of a painted sequence (body painting, virtual makeup): its own view, a frame slider, play.
 
-Frames are the reference's texture carried onto every frame (``SequenceJob``); the panel
-shows one at a time in a view of its own, so the source and target views stay as they are.
-Frames that share one face list move in place; others replace the actor.
+Frames are the reference's texture carried onto every frame (``SequenceJob``, on Dask); the
+panel shows one at a time in a view of its own, so the source and target views stay as they
+are. Frames that share one face list move in place; others replace the actor. Below the
+playback, :class:`SequenceRunForm` chooses the cluster and shows the per-frame progress.
 """
 
 from __future__ import annotations
@@ -15,20 +16,25 @@ from gmds_core.sequence import PaintedFrame
 from gmds_core.texture_images import vertex_texture_colors
 
 from .mesh_view import MeshView
+from .sequence_run_form import SequenceRunForm
 from .texture_view import to_rgb8
 
 __all__ = ["SequencePanel"]
 
 
 class SequencePanel(QWidget):
-    """A view, a frame slider, play/pause and the export buttons of a painted sequence.
+    """A view, a frame slider, play/pause, the run form and the export buttons of a painted sequence.
 
     Signals
     -------
-    paint_requested(), export_frames_requested(), export_gif_requested()
+    paint_requested(), cancel_requested(), output_folder_requested()
+        Forwarded from :attr:`run_form`.
+    export_frames_requested(), export_gif_requested()
     """
 
     paint_requested = Signal()
+    cancel_requested = Signal()
+    output_folder_requested = Signal()
     export_frames_requested = Signal()
     export_gif_requested = Signal()
 
@@ -47,7 +53,7 @@ class SequencePanel(QWidget):
         self.fps.setRange(1, 60)
         self.fps.setValue(5)
         self.fps.setSuffix(" frames/s")
-        paint = QPushButton("Paint a sequence…")
+        self.run_form = SequenceRunForm()
         export_frames = QPushButton("Export frames (OBJ)…")
         export_gif = QPushButton("Export animation (GIF)…")
         grid = QGridLayout()
@@ -55,12 +61,12 @@ class SequencePanel(QWidget):
         grid.addWidget(self.play_button, 1, 0)
         grid.addWidget(self.fps, 1, 1)
         grid.addWidget(self.label, 1, 2)
-        grid.addWidget(paint, 2, 0)
-        grid.addWidget(export_frames, 2, 1)
-        grid.addWidget(export_gif, 2, 2)
+        grid.addWidget(export_frames, 2, 0)
+        grid.addWidget(export_gif, 2, 1, 1, 2)
         layout = QVBoxLayout(self)
         layout.addWidget(self.view, 1)
         layout.addLayout(grid)
+        layout.addWidget(self.run_form)
         self.frames: list[PaintedFrame] = []
         self.image: np.ndarray | None = None
         self._rgb: list[np.ndarray] = []
@@ -70,7 +76,9 @@ class SequencePanel(QWidget):
         self.slider.valueChanged.connect(self.show_frame)
         self.play_button.toggled.connect(self.set_playing)
         self.fps.valueChanged.connect(lambda v: self.timer.setInterval(round(1000 / v)))
-        paint.clicked.connect(self.paint_requested)
+        self.run_form.paint_requested.connect(self.paint_requested)
+        self.run_form.cancel_requested.connect(self.cancel_requested)
+        self.run_form.output_folder_requested.connect(self.output_folder_requested)
         export_frames.clicked.connect(self.export_frames_requested)
         export_gif.clicked.connect(self.export_gif_requested)
 

@@ -16,6 +16,10 @@ A task never raises: a failure comes back as a :class:`FrameOutcome` whose ``err
 names the file, so one bad frame never stops the others. With ``chain`` frame t is seeded
 with a few sample pairs of frame t-1's result (read from its ``.npz``), so the frames run
 one after the other; without it they are independent and run in parallel.
+
+:func:`iter_sequence` is the one code path of the command line and the viewer: a generator
+that yields a :class:`SequenceProgress` per finished frame and, while it waits, a tick every
+``poll`` seconds; every yield is a cancel point (``close()`` cancels the frames not done).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from __future__ import annotations
 import os
 import time
 import uuid
-from collections.abc import Iterator, Sequence
+from collections.abc import Generator, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -41,16 +45,22 @@ from .typed import BoolArray, FloatArray, IndexArray
 __all__ = [
     "FrameJob",
     "FrameOutcome",
+    "SequenceProgress",
     "SequenceSettings",
     "chain_seeds",
     "dask_client",
     "frame_jobs",
+    "iter_sequence",
     "paint_frame_job",
+    "read_painted_frame",
     "run_sequence",
     "warm_reference",
+    "with_texture_file",
 ]
 
 CHAIN_PAIRS = 8  # seed pairs carried from one frame to the next (the default coarse level size)
+POLL_SECONDS = 0.2  # longest wait between two reports of iter_sequence (its cancel latency)
+REFERENCE_TEXTURE = "reference_texture.png"  # the one image every frame's material names
 
 
 @dataclass(frozen=True)
@@ -104,6 +114,35 @@ class FrameOutcome:
     seeded: bool = False
 
 
+@dataclass(frozen=True)
+class SequenceProgress:
+    """Where a running sequence stands.
+
+    Attributes
+    ----------
+    n_frames : int
+        Frames of the whole sequence (those done by an earlier run included).
+    outcomes : tuple of FrameOutcome
+        Every frame finished so far (skipped, painted or failed), in the order they finished.
+    latest : FrameOutcome or None
+        The frame this report is about; None for a tick (still waiting for the next one).
+    """
+
+    n_frames: int
+    outcomes: tuple[FrameOutcome, ...] = ()
+    latest: FrameOutcome | None = None
+
+    @property
+    def n_done(self) -> int:
+        """Frames finished, failed ones included."""
+        return len(self.outcomes)
+
+    @property
+    def failed(self) -> tuple[FrameOutcome, ...]:
+        """The failed frames, in frame order."""
+        return tuple(sorted((o for o in self.outcomes if o.error is not None), key=lambda o: o.index))
+
+
 @dataclass(frozen=True, eq=False)
 class SequenceSettings:
     """Everything a task needs besides the frame and the reference oracle.
@@ -132,12 +171,16 @@ def frame_jobs(frames: Sequence[str | os.PathLike], out_dir: str | os.PathLike) 
     Raises
     ------
     GMDSError
-        When two frames share a stem (their results would overwrite each other).
+        When two frames share a stem (their results would overwrite each other), or the
+        output folder is a folder of frames.
     """
     out_dir = Path(out_dir)
     jobs, seen = [], {}
     for i, frame in enumerate(frames):
         path = Path(frame)
+        if path.resolve().parent == out_dir.resolve():
+            raise GMDSError(f"{out_dir}: the output folder holds the frames ({path.name}); its results "
+                            "would mix with them (and overwrite .obj frames): choose another folder")
         if path.stem in seen:
             raise GMDSError(f"{seen[path.stem].name} and {path.name} would both be written to "
                             f"{out_dir / path.stem}.obj: rename one")
@@ -314,9 +357,89 @@ def _task_key(job: FrameJob) -> str:
     return f"gmds-frame-{job.index}-{uuid.uuid4().hex[:12]}"  # readable on the dashboard, unique per run
 
 
-def run_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: SequenceSettings,
-                 client=None) -> Iterator[FrameOutcome]:
-    """Paint every job not done yet, yielding each outcome as it finishes.
+def with_texture_file(reference: TriMesh, image: FloatArray, out_dir: str | os.PathLike) -> TriMesh:
+    """The reference naming one image file in the output folder, written there (atomically).
+
+    Every textured frame's material then names this one file instead of a copy per frame.
+
+    Parameters
+    ----------
+    reference : TriMesh
+        With UVs.
+    image : (H, W, 3) float in [0, 1]
+    out_dir : path
+        Created when missing.
+
+    Returns
+    -------
+    TriMesh
+        ``reference`` with ``texture_path`` set to ``OUT/reference_texture.png``.
+    """
+    from .texture_images import write_texture
+
+    if not reference.has_uv:
+        raise GMDSError(f"{reference.name} has no texture coordinates for the image")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / REFERENCE_TEXTURE
+    write_texture(image, path)
+    return replace(reference, texture_path=str(path.resolve()))
+
+
+def read_painted_frame(job: FrameJob, reference: TriMesh, settings: SequenceSettings):
+    """A finished frame from its files: the frame, its saved match and the carried texture.
+
+    Parameters
+    ----------
+    job : FrameJob
+        Done (its ``.npz`` is on disk).
+    reference : TriMesh
+        The painted reference the sequence ran with.
+    settings : SequenceSettings
+        Its mask and colours, as in the run.
+
+    Returns
+    -------
+    PaintedFrame
+
+    Raises
+    ------
+    GMDSError
+        When a file is missing or unreadable, or the match does not fit the meshes; the
+        message names the file.
+    """
+    from .mesh_io import read_mesh
+    from .sequence import paint_through
+
+    try:
+        frame = read_mesh(job.path, largest_component=settings.largest_component)
+        correspondence = load_correspondence(job.map_path)
+        return paint_through(reference, frame, correspondence, index=job.index,
+                             reference_mask=settings.reference_mask,
+                             reference_colors=settings.reference_colors)
+    except (GMDSError, OSError, KeyError, ValueError) as exc:
+        raise GMDSError(f"{job.map_path.name}: cannot show the painted {job.path.name} ({exc})") from None
+
+
+def _remove_stale_temporaries(jobs: Sequence[FrameJob]) -> None:
+    """Delete what a killed run left of the atomic writes of frames not done (``NAME.*.tmp``)."""
+    for job in jobs:
+        for result in (job.obj_path, job.map_path, job.obj_path.with_suffix(".mtl")):
+            for tmp in result.parent.glob(f"{result.name}.*.tmp"):
+                tmp.unlink(missing_ok=True)
+
+
+def _outcome(future, job: FrameJob) -> FrameOutcome:
+    try:
+        return future.result()
+    except Exception as exc:  # noqa: BLE001 - a worker died or the task was lost: report the frame
+        return FrameOutcome(job.index, job.path.name, f"{job.path.name}: worker failed ({exc})")
+
+
+def iter_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: SequenceSettings,
+                  client=None, *, poll: float = POLL_SECONDS
+                  ) -> Generator[SequenceProgress, None, tuple[FrameOutcome, ...]]:
+    """Paint every job not done yet; a report per finished frame, and ticks while waiting.
 
     Parameters
     ----------
@@ -326,48 +449,90 @@ def run_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: Sequenc
         In frame order; the output folder must exist.
     settings : SequenceSettings
     client : distributed.Client, optional
-        Without one the frames run here, one after the other (the serial reference run).
+        Without one the frames run here, one after the other (the serial reference run;
+        no ticks, so a cancel waits for the frame being painted).
+    poll : float
+        Seconds between two ticks while no frame finishes.
+
+    Yields
+    ------
+    SequenceProgress
+        Skipped frames first, then the others in the order they finish (``latest`` set),
+        and ticks (``latest`` None). Every yield is a cancel point: ``close()`` cancels the
+        frames not finished; their results are not written, those written stay.
+
+    Returns
+    -------
+    tuple of FrameOutcome
+        Every frame's outcome, in the order they finished.
+    """
+    settings = replace(settings, options=replace(settings.options, dense=True))
+    if not reference.has_uv and settings.reference_colors is None:
+        raise GMDSError(f"{reference.name} has neither texture coordinates nor colours to carry")
+    outcomes: list[FrameOutcome] = []
+
+    def finished(outcome: FrameOutcome) -> SequenceProgress:
+        outcomes.append(outcome)
+        return SequenceProgress(len(jobs), tuple(outcomes), outcome)
+
+    todo = []
+    for job in jobs:
+        if job.done:
+            yield finished(FrameOutcome(job.index, job.path.name, skipped=True))
+        else:
+            todo.append(job)
+    if not todo:
+        return tuple(outcomes)
+    _remove_stale_temporaries(todo)
+    oracle = warm_reference(reference, settings.options, settings.cache_dir)
+    previous_of = {job.index: jobs[job.index - 1] if job.index > 0 else None for job in todo}
+    if client is None:
+        for job in todo:
+            yield finished(paint_frame_job(job, oracle, settings, previous_of[job.index]))
+        return tuple(outcomes)
+    from distributed import wait
+
+    shipped = client.scatter(oracle, broadcast=True, hash=False)
+    job_of, last = {}, None
+    for job in todo:
+        if settings.chain:
+            last = client.submit(paint_frame_job, job, shipped, settings, previous_of[job.index], last,
+                                 pure=False, key=_task_key(job))
+            job_of[last] = job
+        else:
+            job_of[client.submit(paint_frame_job, job, shipped, settings, pure=False,
+                                 key=_task_key(job))] = job
+    pending = set(job_of)
+    try:
+        while pending:
+            try:
+                ready = wait(list(pending), timeout=poll, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                yield SequenceProgress(len(jobs), tuple(outcomes), None)
+                continue
+            for future in sorted(ready, key=lambda f: job_of[f].index):
+                pending.discard(future)
+                yield finished(_outcome(future, job_of[future]))
+    finally:
+        client.cancel(list(pending))  # a cancel: nothing more is started
+    return tuple(outcomes)
+
+
+def run_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: SequenceSettings,
+                 client=None) -> Iterator[FrameOutcome]:
+    """Paint every job not done yet, yielding each outcome as it finishes.
+
+    :func:`iter_sequence` without its ticks (same parameters).
 
     Yields
     ------
     FrameOutcome
         Skipped frames first, then the others in the order they finish.
     """
-    settings = replace(settings, options=replace(settings.options, dense=True))
-    if not reference.has_uv and settings.reference_colors is None:
-        raise GMDSError(f"{reference.name} has neither texture coordinates nor colours to carry")
-    todo = []
-    for job in jobs:
-        if job.done:
-            yield FrameOutcome(job.index, job.path.name, skipped=True)
-        else:
-            todo.append(job)
-    if not todo:
-        return
-    oracle = warm_reference(reference, settings.options, settings.cache_dir)
-    previous_of = {job.index: jobs[job.index - 1] if job.index > 0 else None for job in todo}
-    if client is None:
-        for job in todo:
-            yield paint_frame_job(job, oracle, settings, previous_of[job.index])
-        return
-    from distributed import as_completed
-
-    shipped = client.scatter(oracle, broadcast=True, hash=False)
-    futures, last = [], None
-    for job in todo:
-        if settings.chain:
-            last = client.submit(paint_frame_job, job, shipped, settings, previous_of[job.index], last,
-                                 pure=False, key=_task_key(job))
-            futures.append(last)
-        else:
-            futures.append(client.submit(paint_frame_job, job, shipped, settings, pure=False,
-                                         key=_task_key(job)))
+    steps = iter_sequence(reference, jobs, settings, client)
     try:
-        for future in as_completed(futures):
-            try:
-                yield future.result()
-            except Exception as exc:  # a worker died: report the frame, keep the others
-                job = todo[futures.index(future)]
-                yield FrameOutcome(job.index, job.path.name, f"{job.path.name}: worker failed ({exc})")
+        for progress in steps:
+            if progress.latest is not None:
+                yield progress.latest
     finally:
-        client.cancel(futures)
+        steps.close()

@@ -37,6 +37,7 @@ __all__ = [
     "frames_in_folder",
     "iter_paint_frame",
     "iter_texture_propagation",
+    "paint_through",
     "propagate_texture",
 ]
 
@@ -228,15 +229,62 @@ def iter_paint_frame(
         problem = GMDSProblem(reference, frame, np.asarray(reference_mask, dtype=bool), seed_s, seed_t)
         oracles = {"source_oracle": reference_oracle, "target_oracle": frame_oracle}
     corr = yield from iter_match(problem, options, **oracles)
+    return paint_through(reference, frame, corr, index=index, reference_mask=reference_mask,
+                         reference_colors=reference_colors)
+
+
+def paint_through(
+    reference: TriMesh,
+    frame: TriMesh,
+    correspondence: Correspondence,
+    *,
+    index: int = 0,
+    reference_mask: BoolArray | None = None,
+    reference_colors: FloatArray | None = None,
+) -> PaintedFrame:
+    """Carry the reference's texture onto a frame through a match computed before.
+
+    Used at the end of :func:`iter_paint_frame`, and to show a frame painted earlier from
+    its saved correspondence (a resumed sequence).
+
+    Parameters
+    ----------
+    reference : TriMesh
+        M_r vertices, with UVs or with ``reference_colors``.
+    frame : TriMesh
+        M vertices.
+    correspondence : Correspondence
+        With a dense map: frame -> reference without a mask, reference -> frame with one.
+    index : int
+    reference_mask : (M_r,) bool, optional
+        Given when the match was made with the mask (the reference was the source).
+    reference_colors : (M_r, k) float, optional
+
+    Returns
+    -------
+    PaintedFrame
+
+    Raises
+    ------
+    GMDSError
+        When the correspondence has no dense map, or its dense map does not fit the meshes.
+    """
+    dense = correspondence.dense
+    source, target = (frame, reference) if reference_mask is None else (reference, frame)
+    if dense is None:
+        raise GMDSError(f"the match of {frame.name} has no dense map to carry the texture through")
+    if len(dense) != source.n_vertices or (len(dense) and dense.faces.max() >= target.n_faces):
+        raise GMDSError(f"the dense map ({len(dense)} points) does not go from {source.name} "
+                        f"({source.n_vertices} vertices) into {target.name} ({target.n_faces} faces)")
     if reference_mask is None:
-        to_reference = corr.dense
+        to_reference = dense
     else:
-        to_reference = invert_dense_map(reference, frame, corr.dense)
+        to_reference = invert_dense_map(reference, frame, dense)
     painted = transfer_texture(frame, reference, to_reference) if reference.has_uv else frame
     colors = None
     if reference_colors is not None:
         colors = transfer_colors(frame, reference, to_reference, reference_colors)
-    return PaintedFrame(index, painted, colors, corr, to_reference)
+    return PaintedFrame(index, painted, colors, correspondence, to_reference)
 
 
 def propagate_texture(

@@ -9,11 +9,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gmds_core import GMDSOptions, TriMesh, projection_uv, write_mesh
+from gmds_core import GMDSOptions
 from gmds_core.cli import main
 from gmds_core.distributed_sequence import SequenceSettings, frame_jobs, run_sequence
 from gmds_core.geodesic_cache import cache_path, load_oracle
-from gmds_core.shapes import humanoid
+
+from .conftest import write_scene
 
 SMALL = GMDSOptions(n_samples=30, levels=3)
 SMALL_ARGS = ["--samples", "30", "--levels", "3"]
@@ -31,15 +32,8 @@ def client():
 @pytest.fixture(scope="module")
 def scene(tmp_path_factory):
     root = tmp_path_factory.mktemp("sequence")
-    frames = root / "frames"
-    frames.mkdir()
-    for i, pose in enumerate(POSES):
-        write_mesh(humanoid(pose, resolution=2), frames / f"frame-{i}.obj")
-    mesh = humanoid(0.15, resolution=2)
-    uv, face_uv = projection_uv(mesh, "cylindrical")
-    reference = TriMesh(mesh.vertices, mesh.faces, uv, face_uv, None, "reference")
-    write_mesh(reference, root / "reference.obj")
-    return root, reference, sorted(frames.glob("*.obj"))
+    reference, frames = write_scene(root, POSES, 0.15)
+    return root, reference, frames
 
 
 def _run(reference, frames, out, client, **settings):
