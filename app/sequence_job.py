@@ -69,7 +69,7 @@ class SequenceRun:
 
 def outcome_line(outcome: FrameOutcome, progress: SequenceProgress) -> str:
     """One log line for a finished frame."""
-    count = f"frame {progress.n_done}/{progress.n_frames}"
+    count = f"{progress.n_done}/{progress.n_frames} done"
     if outcome.error is not None:
         return f"{count}: failed: {outcome.error}"
     if outcome.skipped:

@@ -513,8 +513,8 @@ def iter_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: Sequen
             for future in sorted(ready, key=lambda f: job_of[f].index):
                 pending.discard(future)
                 yield finished(_outcome(future, job_of[future]))
-    finally:
-        client.cancel(list(pending))  # a cancel: nothing more is started
+    finally:  # pending tasks are never started; results and the shipped oracle leave the cluster
+        client.cancel([*job_of, shipped])
     return tuple(outcomes)
 
 

@@ -118,3 +118,28 @@ def test_bad_options_give_one_line_errors(scene, tmp_path, capsys, extra, messag
                  *extra])
     assert code == 2
     assert f"gmds: error: {message}" in capsys.readouterr().err
+
+
+def test_iter_sequence_ticks_while_waiting_and_close_cancels_its_tasks(scene, client, tmp_path):
+    import time
+
+    from gmds_core.distributed_sequence import iter_sequence
+
+    _, reference, frames = scene
+    out = tmp_path / "closed"
+    out.mkdir()
+    steps = iter_sequence(reference, frame_jobs(frames, out), SequenceSettings(SMALL, chain=True), client,
+                          poll=0.05)
+    reports = []
+    for progress in steps:
+        reports.append(progress)
+        if progress.latest is not None:
+            break
+    assert reports[0].latest is None and reports[0].n_frames == 2  # ticks came while frame 0 ran
+    assert (reports[-1].latest.name, reports[-1].n_done) == ("frame-0.obj", 1)
+    steps.close()  # the cancel point: frame 1's task, frame 0's result and the shipped oracle go
+    deadline = time.monotonic() + 10
+    while client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks)) and (
+            time.monotonic() < deadline):
+        time.sleep(0.05)
+    assert client.run_on_scheduler(lambda dask_scheduler: sorted(dask_scheduler.tasks)) == []

@@ -6,6 +6,7 @@ its Paint button (the folder dialog answered by a stub) and its Cancel button.
 
 from __future__ import annotations
 
+import shutil
 import time
 from dataclasses import replace
 
@@ -58,19 +59,28 @@ def paint_and_wait(qtbot, window, panel, timeout=90000):
 
 
 def test_a_sequence_runs_on_two_workers_shows_its_progress_and_plays_textured(
-    qtbot, window, panel, frames_dir
+    qtbot, window, panel, frames_dir, tmp_path, monkeypatch
 ):
     w, form = window, panel.run_form
+    folder = tmp_path / "frames"  # the three poses and a broken file
+    shutil.copytree(frames_dir, folder)
+    (folder / "frame-3.obj").write_text("v 0 0 0\nf 1 2 3\n")
+    monkeypatch.setattr(
+        "app.calculus_actions.QFileDialog.getExistingDirectory", lambda *args, **kwargs: str(folder)
+    )
     outcome, job = paint_and_wait(qtbot, w, panel)
     assert outcome == "finished"
     assert job.run.workers == 2 and job.run.scheduler is None and not job.run.chain
-    out = frames_dir.with_name("frames-painted")  # the default: a folder beside the frames
+    out = tmp_path / "frames-painted"  # the default: a folder beside the frames
     assert job.out_dir == out
-    assert (form.bar.value(), form.bar.maximum()) == (3, 3)
-    assert form.bar_text == "3/3 frames · finished" and form.failures.text() == ""
+    assert (form.bar.value(), form.bar.maximum()) == (4, 4)
+    assert form.bar_text == "4/4 frames · 1 failed · finished"
+    assert form.failures.text().startswith("failed: ") and "frame-3.obj: line 2" in form.failures.text()
     log = w.progress.log_text()
+    assert "1 failed: frame-3.obj" in log
     assert "local Dask cluster of 2 workers" in log
-    assert all(f"frame {k}/3:" in log for k in (1, 2, 3))
+    assert all(f"{k}/4 done: " in log for k in (1, 2, 3, 4)) and "done: failed: " in log
+    assert all(f"frame-{i}.obj painted in" in log for i in range(3))
     assert sorted(p.name for p in out.glob("*.npz")) == ["frame-0.npz", "frame-1.npz", "frame-2.npz"]
     assert (out / "reference_texture.png").is_file() and not list(out.glob("*.tmp"))
 
@@ -78,7 +88,7 @@ def test_a_sequence_runs_on_two_workers_shows_its_progress_and_plays_textured(
     assert len(panel.frames) == 3 and panel.slider.maximum() == 2
     for i, frame in enumerate(panel.frames):
         on_disk = read_mesh(out / f"frame-{i}.obj")
-        assert np.allclose(frame.mesh.vertices, read_mesh(frames_dir / f"frame-{i}.obj").vertices)
+        assert np.allclose(frame.mesh.vertices, read_mesh(folder / f"frame-{i}.obj").vertices)
         assert np.allclose(on_disk.uv[on_disk.face_uv], frame.mesh.uv[frame.mesh.face_uv], atol=1e-6)
     shot = panel.view.screenshot()
     drawn = non_background_share(shot)
