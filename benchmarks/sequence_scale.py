@@ -2,7 +2,7 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/sequence_scale.py [--frames 6] [--samples 40] [--levels 3]
+    .venv/bin/python benchmarks/sequence_scale.py [--frames 60] [--samples 40] [--levels 3] [--iterations 100]
 
 The sequence is generated, never stored in the repository: the ICT face blended from
 ``../shared/data/faces/generic_neutral_mesh.obj`` to ``jawOpen.obj`` by linear vertex
@@ -13,14 +13,16 @@ the mean Euclidean distance between the image of each frame vertex and the same 
 the reference, over the square root of the reference's area.
 
 Runs, each on a fresh local cluster and a fresh output folder (no geodesic cache, so
-every run computes its own rows): independent frames on 1 and 2 workers, and the chain
-(frame t seeded by frame t-1) on 2 workers. Prints wall time, frames per minute, the peak
-resident memory of each worker process and the mean and worst frame error.
+every run computes its own rows): independent frames and the chain (frame t seeded by frame
+t-1) on 1 and 2 workers. Prints wall time, frames per minute, the peak resident memory of
+each worker process, the mean and worst frame error, and the load average before and after
+each run (the machine may be shared).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import tempfile
 import time
@@ -77,27 +79,33 @@ def run(reference, frames, options, workers: int, chain: bool, out: Path) -> dic
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=6)
+    parser.add_argument("--frames", type=int, default=60)
     parser.add_argument("--samples", type=int, default=40)
     parser.add_argument("--levels", type=int, default=3)
+    parser.add_argument("--iterations", type=int, default=100, help="iterations per level")
     args = parser.parse_args()
-    options = GMDSOptions(n_samples=args.samples, levels=args.levels, max_iterations=100)
+    options = GMDSOptions(n_samples=args.samples, levels=args.levels, max_iterations=args.iterations)
+    begun = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         (tmp / "frames").mkdir()
         reference, frames = make_sequence(tmp / "frames", args.frames)
         print(f"{len(frames)} frames of {reference.n_vertices} vertices, N = {args.samples}, "
-              f"{args.levels} levels")
-        print("| workers | frames | wall (s) | frames/min | peak RSS per worker (MiB) | mean error | worst error |")
-        print("|---|---|---|---|---|---|---|")
-        for i, (workers, chain) in enumerate([(1, False), (2, False), (2, True)]):
+              f"{args.levels} levels, {args.iterations} iterations per level; started "
+              f"{time.strftime('%Y-%m-%d %H:%M:%S %Z')}")
+        print("| workers, mode | frames | wall (s) | frames/min | peak RSS per worker (MiB) | mean error "
+              "| worst error | load average before, after |")
+        print("|---|---|---|---|---|---|---|---|")
+        for i, (workers, chain) in enumerate([(1, False), (2, False), (1, True), (2, True)]):
+            before = os.getloadavg()[0]
             r = run(reference, frames, options, workers, chain, tmp / f"out{i}")
             mode = "chain" if chain else "independent"
             peaks = ", ".join(f"{p:.0f}" for p in r["peaks"])
             print(f"| {workers}, {mode} | {len(frames)} | {r['wall']:.1f} | {r['fpm']:.2f} | {peaks} | "
-                  f"{r['mean']:.4f} | {r['worst']:.4f} |", flush=True)
+                  f"{r['mean']:.4f} | {r['worst']:.4f} | {before:.2f}, {os.getloadavg()[0]:.2f} |", flush=True)
             for message in r["failed"]:
                 print(f"  failed: {message}")
+    print(f"whole benchmark: {time.perf_counter() - begun:.0f} s")
 
 
 if __name__ == "__main__":

@@ -143,3 +143,42 @@ def test_iter_sequence_ticks_while_waiting_and_close_cancels_its_tasks(scene, cl
             time.monotonic() < deadline):
         time.sleep(0.05)
     assert client.run_on_scheduler(lambda dask_scheduler: sorted(dask_scheduler.tasks)) == []
+
+
+def test_a_done_frame_reads_back_as_it_was_painted_with_a_mask_and_colours(tmp_path):
+    from gmds_core import GMDSError, TriMesh, projection_uv, propagate_texture, read_mesh, write_mesh
+    from gmds_core.distributed_sequence import read_painted_frame
+    from gmds_core.shapes import humanoid
+
+    mesh = humanoid(0.0, resolution=1)
+    uv, face_uv = projection_uv(mesh, "cylindrical")
+    reference = TriMesh(mesh.vertices, mesh.faces, uv, face_uv, None, "reference")
+    mask = reference.vertices[:, 1] > 1.6  # the head left out: the reference is the source
+    colours = (reference.vertices - reference.vertices.min(0)) / np.ptp(reference.vertices, axis=0)
+    frame_path = tmp_path / "pose.obj"
+    write_mesh(humanoid(0.6, resolution=1), frame_path)
+    options = GMDSOptions(n_samples=30, levels=2, hypotheses=2)
+    settings = SequenceSettings(options, mask, colours)
+    out = tmp_path / "out"
+    out.mkdir()
+    jobs = frame_jobs([frame_path], out)
+    assert [o.error for o in run_sequence(reference, jobs, settings)] == [None]
+
+    back = read_painted_frame(jobs[0], reference, settings)
+    (direct,) = propagate_texture(reference, [frame_path], options, reference_mask=mask,
+                                  reference_colors=colours)
+    assert np.allclose(back.colors, direct.colors) and np.allclose(back.mesh.uv, direct.mesh.uv)
+    written = read_mesh(jobs[0].obj_path)
+    assert np.allclose(written.uv[written.face_uv], back.mesh.uv[back.mesh.face_uv], atol=1e-6)
+
+    jobs[0].map_path.write_bytes(b"not an npz")
+    with pytest.raises(GMDSError, match="pose.npz: cannot show the painted pose.obj"):
+        read_painted_frame(jobs[0], reference, settings)
+
+
+def test_an_output_folder_holding_the_frames_is_refused(scene):
+    from gmds_core import GMDSError
+
+    _, _, frames = scene
+    with pytest.raises(GMDSError, match="the output folder holds the frames"):
+        frame_jobs(frames, frames[0].parent)
