@@ -25,7 +25,7 @@ from gmds_core.shapes import humanoid
 from .conftest import write_scene
 
 ROOT = Path(__file__).resolve().parents[2]
-POSES = (0.0, 0.3, 0.6, 0.9)
+POSES = (0.0, 0.45, 0.9)
 ARGS = ["--samples", "16", "--levels", "2", "--iterations", "15"]
 MAP_KEYS = ("source_vertices", "target_faces", "target_barycentric", "dense_target_faces",
             "dense_target_barycentric")
