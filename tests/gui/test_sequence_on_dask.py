@@ -106,9 +106,17 @@ def test_a_sequence_runs_on_two_workers_shows_its_progress_and_plays_textured(
 
 
 def test_cancel_mid_run_keeps_the_done_frames_and_a_rerun_paints_only_the_missing(
-    qtbot, window, panel, tmp_path
+    qtbot, window, panel, frames_dir, tmp_path, monkeypatch
 ):
     w, form = window, panel.run_form
+    # four frames in a chain: at a cancel after the first, the frame being painted may still
+    # finish (its worker gets a few seconds to stop) but the last one is never started
+    folder = tmp_path / "frames"
+    shutil.copytree(frames_dir, folder)
+    write_mesh(humanoid(1.0, resolution=2), folder / "frame-3.obj")
+    monkeypatch.setattr(
+        "app.calculus_actions.QFileDialog.getExistingDirectory", lambda *args, **kwargs: str(folder)
+    )
     out = tmp_path / "painted"
     form.set_output(out)
     form.chain.setChecked(True)  # frames one after the other: the cancel lands between two
@@ -127,7 +135,7 @@ def test_cancel_mid_run_keeps_the_done_frames_and_a_rerun_paints_only_the_missin
     assert ended.args == ["cancelled"]
     assert True in seen, "no event was processed while the job was stopping"
     done = sorted(p.name for p in out.glob("*.npz"))
-    assert 1 <= len(done) < 3, done
+    assert 1 <= len(done) < 4, done
     kept = {name: (out / name).stat().st_mtime_ns for name in done}
     assert len(panel.frames) == len(done)  # what was finished plays
     assert "cancelled" in form.bar_text and form.paint_button.isEnabled()
@@ -139,11 +147,11 @@ def test_cancel_mid_run_keeps_the_done_frames_and_a_rerun_paints_only_the_missin
     job = finished.args[0]
     skipped = sorted(f"{o.name[:-4]}.npz" for o in job.progress.outcomes if o.skipped)
     painted = [o for o in job.progress.outcomes if not o.skipped]
-    assert skipped == done and len(painted) == 3 - len(done)
+    assert skipped == done and len(painted) == 4 - len(done)
     assert all(o.error is None for o in painted)
     assert {name: (out / name).stat().st_mtime_ns for name in done} == kept  # not recomputed
-    assert form.bar_text == "3/3 frames · finished"
-    assert len(panel.frames) == 3 and [f.index for f in panel.frames] == [0, 1, 2]
+    assert form.bar_text == "4/4 frames · finished"
+    assert [f.index for f in panel.frames] == [0, 1, 2, 3]
     assert not list(out.glob("*.tmp"))
 
 
