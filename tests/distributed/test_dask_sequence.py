@@ -9,11 +9,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gmds_core import GMDSOptions, TriMesh, projection_uv, write_mesh
+from gmds_core import GMDSOptions
 from gmds_core.cli import main
 from gmds_core.distributed_sequence import SequenceSettings, frame_jobs, run_sequence
 from gmds_core.geodesic_cache import cache_path, load_oracle
-from gmds_core.shapes import humanoid
+
+from .conftest import write_scene
 
 SMALL = GMDSOptions(n_samples=30, levels=3)
 SMALL_ARGS = ["--samples", "30", "--levels", "3"]
@@ -31,15 +32,8 @@ def client():
 @pytest.fixture(scope="module")
 def scene(tmp_path_factory):
     root = tmp_path_factory.mktemp("sequence")
-    frames = root / "frames"
-    frames.mkdir()
-    for i, pose in enumerate(POSES):
-        write_mesh(humanoid(pose, resolution=2), frames / f"frame-{i}.obj")
-    mesh = humanoid(0.15, resolution=2)
-    uv, face_uv = projection_uv(mesh, "cylindrical")
-    reference = TriMesh(mesh.vertices, mesh.faces, uv, face_uv, None, "reference")
-    write_mesh(reference, root / "reference.obj")
-    return root, reference, sorted(frames.glob("*.obj"))
+    reference, frames = write_scene(root, POSES, 0.15)
+    return root, reference, frames
 
 
 def _run(reference, frames, out, client, **settings):
@@ -124,3 +118,67 @@ def test_bad_options_give_one_line_errors(scene, tmp_path, capsys, extra, messag
                  *extra])
     assert code == 2
     assert f"gmds: error: {message}" in capsys.readouterr().err
+
+
+def test_iter_sequence_ticks_while_waiting_and_close_cancels_its_tasks(scene, client, tmp_path):
+    import time
+
+    from gmds_core.distributed_sequence import iter_sequence
+
+    _, reference, frames = scene
+    out = tmp_path / "closed"
+    out.mkdir()
+    steps = iter_sequence(reference, frame_jobs(frames, out), SequenceSettings(SMALL, chain=True), client,
+                          poll=0.05)
+    reports = []
+    for progress in steps:
+        reports.append(progress)
+        if progress.latest is not None:
+            break
+    assert reports[0].latest is None and reports[0].n_frames == 2  # ticks came while frame 0 ran
+    assert (reports[-1].latest.name, reports[-1].n_done) == ("frame-0.obj", 1)
+    steps.close()  # the cancel point: frame 1's task, frame 0's result and the shipped oracle go
+    deadline = time.monotonic() + 10
+    while client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks)) and (
+            time.monotonic() < deadline):
+        time.sleep(0.05)
+    assert client.run_on_scheduler(lambda dask_scheduler: sorted(dask_scheduler.tasks)) == []
+
+
+def test_a_done_frame_reads_back_as_it_was_painted_with_a_mask_and_colours(tmp_path):
+    from gmds_core import GMDSError, TriMesh, projection_uv, propagate_texture, read_mesh, write_mesh
+    from gmds_core.distributed_sequence import read_painted_frame
+    from gmds_core.shapes import humanoid
+
+    mesh = humanoid(0.0, resolution=1)
+    uv, face_uv = projection_uv(mesh, "cylindrical")
+    reference = TriMesh(mesh.vertices, mesh.faces, uv, face_uv, None, "reference")
+    mask = reference.vertices[:, 1] > 1.6  # the head left out: the reference is the source
+    colours = (reference.vertices - reference.vertices.min(0)) / np.ptp(reference.vertices, axis=0)
+    frame_path = tmp_path / "pose.obj"
+    write_mesh(humanoid(0.6, resolution=1), frame_path)
+    options = GMDSOptions(n_samples=30, levels=2, hypotheses=2)
+    settings = SequenceSettings(options, mask, colours)
+    out = tmp_path / "out"
+    out.mkdir()
+    jobs = frame_jobs([frame_path], out)
+    assert [o.error for o in run_sequence(reference, jobs, settings)] == [None]
+
+    back = read_painted_frame(jobs[0], reference, settings)
+    (direct,) = propagate_texture(reference, [frame_path], options, reference_mask=mask,
+                                  reference_colors=colours)
+    assert np.allclose(back.colors, direct.colors) and np.allclose(back.mesh.uv, direct.mesh.uv)
+    written = read_mesh(jobs[0].obj_path)
+    assert np.allclose(written.uv[written.face_uv], back.mesh.uv[back.mesh.face_uv], atol=1e-6)
+
+    jobs[0].map_path.write_bytes(b"not an npz")
+    with pytest.raises(GMDSError, match="pose.npz: cannot show the painted pose.obj"):
+        read_painted_frame(jobs[0], reference, settings)
+
+
+def test_an_output_folder_holding_the_frames_is_refused(scene):
+    from gmds_core import GMDSError
+
+    _, _, frames = scene
+    with pytest.raises(GMDSError, match="the output folder holds the frames"):
+        frame_jobs(frames, frames[0].parent)
