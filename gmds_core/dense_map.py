@@ -61,6 +61,9 @@ def dense_map(
             cand = np.array([int(np.argmin(d_q[j]))])
         idx = nbrs[members]  # (b, k)
         ds = np.take_along_axis(source_rows[:, members].T, idx, axis=1)  # (b, k)
-        cost = np.sum((d_q[:, cand][idx] - ds[:, :, None]) ** 2, axis=1)  # (b, c): never (b, k, M_t)
+        near = d_q[:, cand]  # (N, c)
+        cost = np.zeros((len(members), len(cand)))
+        for t in range(k):  # summed neighbour by neighbour: (b, c) at a time, never (b, k, c)
+            cost += (near[idx[:, t]] - ds[:, t, None]) ** 2
         best[members] = cand[np.argmin(cost, axis=1)]
     return SurfacePoints.from_vertices(target_oracle.mesh, best)
