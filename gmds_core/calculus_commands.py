@@ -18,7 +18,7 @@ from .gmds import GMDSOptions, GMDSProblem
 from .mesh import TriMesh
 from .sequence_dask_command import add_dask_options
 from .surface_points import SurfacePoints
-from .texture_images import read_texture, write_texture
+from .texture_images import read_texture
 from .typed import FloatArray
 
 __all__ = ["add_calculus_commands"]
@@ -227,9 +227,9 @@ def _cmd_sequence(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     reference, image, colors = _paint(_read(args.reference, args), args.generate, args.projection, args.texture)
     if image is not None:  # one image file for all frames
-        image_path = out / "reference_texture.png"
-        write_texture(image, image_path)
-        reference, image = replace(reference, texture_path=str(image_path.resolve())), None
+        from .distributed_sequence import with_texture_file
+
+        reference, image = with_texture_file(reference, image, out), None
     frames = frames_in_folder(args.folder, exclude=[args.reference])
     mask = read_mask(args.mask_source, reference.n_vertices) if args.mask_source else None
     if dask:
