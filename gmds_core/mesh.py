@@ -118,6 +118,30 @@ class TriMesh:
         return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
 
     @cached_property
+    def orientation_signs(self) -> FloatArray:
+        """(F,) +1 or -1: flips that make each connected piece consistently oriented.
+
+        Across every manifold edge the two faces of a consistently oriented surface run
+        through the edge in opposite directions. Signs are propagated face to face from
+        that rule; each piece then keeps the orientation of the majority of its faces,
+        so a few faces listed the wrong way round get -1. On a non-orientable piece the
+        last rule reached wins.
+        """
+        nbr_face, _ = self.face_adjacency
+        f = self.faces
+        # same[i, e]: face i and its neighbour across edge e traverse the edge the same way
+        a, b = np.roll(f, -1, axis=1), np.roll(f, -2, axis=1)  # edge opposite corner e runs a -> b
+        nf = np.where(nbr_face >= 0, nbr_face, 0)
+        other = f[nf]  # (F, 3 edges, 3 corners)
+        at_a = np.argmax(other == a[:, :, None], axis=2)
+        same = (other[np.arange(len(f))[:, None], np.arange(3)[None, :], (at_a + 1) % 3] == b) & (nbr_face >= 0)
+        parity, piece = _propagate_parity(nbr_face, same)
+        size = np.bincount(piece, minlength=len(f))
+        flipped = np.bincount(piece, weights=parity, minlength=len(f))
+        parity ^= (2 * flipped > size)[piece]
+        return np.where(parity, -1.0, 1.0)
+
+    @cached_property
     def area(self) -> float:
         """Total surface area."""
         return float(self.face_areas.sum())
@@ -338,3 +362,30 @@ class TriMesh:
             self.vertices[original_ids], remap[faces], name=name or f"{self.name} (cropped)"
         )
         return sub, original_ids
+
+
+def _propagate_parity(nbr_face: IndexArray, same: np.ndarray) -> tuple[np.ndarray, IndexArray]:
+    """Breadth first from each unvisited face: flip a face whose shared edge runs like its parent's.
+
+    Returns the (F,) bool flips and the (F,) int piece (edge-connected component) of each face.
+    """
+    from collections import deque
+
+    n = len(nbr_face)
+    parity = np.zeros(n, dtype=bool)
+    piece = -np.ones(n, dtype=np.int64)
+    neighbours, agree = nbr_face.tolist(), same.tolist()
+    for root in range(n):
+        if piece[root] >= 0:
+            continue
+        piece[root] = root
+        queue = deque([root])
+        while queue:
+            i = queue.popleft()
+            for e in range(3):
+                j = neighbours[i][e]
+                if j >= 0 and piece[j] < 0:
+                    piece[j] = root
+                    parity[j] = parity[i] ^ agree[i][e]
+                    queue.append(j)
+    return parity, piece

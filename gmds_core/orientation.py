@@ -30,7 +30,8 @@ def _turns(mesh: TriMesh, faces: IndexArray, corner_distances: FloatArray, j: In
     rows = np.arange(len(faces))
     g_j = np.einsum("nc,ncx->nx", corner_distances[rows, j], grads)
     g_k = np.einsum("nc,ncx->nx", corner_distances[rows, k], grads)
-    cross = np.einsum("nx,nx->n", np.cross(g_j, g_k), mesh.face_normals[faces])
+    normals = mesh.face_normals[faces] * mesh.orientation_signs[faces, None]
+    cross = np.einsum("nx,nx->n", np.cross(g_j, g_k), normals)
     norms = np.linalg.norm(g_j, axis=1) * np.linalg.norm(g_k, axis=1)
     return np.divide(cross, norms, out=np.zeros_like(cross), where=norms > 0)
 
@@ -63,7 +64,9 @@ def orientation_agreement(
     -------
     float
         In [-1, 1]: close to 1 for an orientation-preserving map, close to -1 for a mirror
-        image; meaningless when a mesh's faces are not consistently oriented. Each pair of
+        image. Faces listed against the orientation of most of their piece are counted
+        turned round (:attr:`TriMesh.orientation_signs`), so a few of them do not matter;
+        meaningless on a non-orientable surface. Each pair of
         neighbours counts by how far from collinear its directions are on the source.
     """
     n = len(source_vertices)
