@@ -141,8 +141,8 @@ class GeodesicOracle:
         spare = -len(missing) % self._threads
         if spare == 0 or len(missing) > 64:
             return missing
-        adjacency = self.mesh.vertex_adjacency
-        near = np.unique(np.concatenate([adjacency.indices[adjacency.indptr[v] : adjacency.indptr[v + 1]] for v in missing]))
+        ptr, nbrs = self.mesh.vertex_adjacency.indptr, self.mesh.vertex_adjacency.indices
+        near = np.unique(np.concatenate([nbrs[ptr[v] : ptr[v + 1]] for v in missing]))
         near = near[(self._slot[near] < 0) & ~np.isin(near, missing)]
         return np.concatenate([missing, near[:spare]])
 

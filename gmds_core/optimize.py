@@ -88,8 +88,9 @@ def minimize(
         Armijo sufficient-decrease and backtracking factors (0.3 and 0.5 in the paper).
     initial_step : float, optional
         Length of the first trial displacement of the largest-gradient point;
-        5 % of the mean source distance when omitted. Later trials start from
-        twice the last accepted step.
+        5 % of the mean source distance when omitted. Later line searches start
+        from twice the last accepted step when that one was accepted at its first
+        trial, else from the last accepted step.
 
     Yields
     ------
