@@ -124,8 +124,8 @@ class TriMesh:
         Across every manifold edge the two faces of a consistently oriented surface run
         through the edge in opposite directions. Signs are propagated face to face from
         that rule; each piece then keeps the orientation of the majority of its faces,
-        so a few faces listed the wrong way round get -1. On a non-orientable piece the
-        last rule reached wins.
+        so a few faces listed the wrong way round get -1. On a non-orientable piece
+        (a Moebius strip) the breadth-first tree decides, and some edges disagree.
         """
         nbr_face, _ = self.face_adjacency
         f = self.faces
