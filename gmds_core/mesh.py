@@ -263,16 +263,30 @@ class TriMesh:
         return np.unique(edges[counts == 1])
 
     @cached_property
-    def n_boundary_loops(self) -> int:
-        """Number of connected chains of boundary edges."""
+    def boundary_loops(self) -> tuple[IndexArray, IndexArray]:
+        """Boundary vertices and the connected chain of boundary edges each belongs to.
+
+        Returns
+        -------
+        vertices : (B,) int
+            Sorted ids of the vertices on a boundary edge.
+        loop : (B,) int
+            Label of each one's chain, 0 to (number of chains - 1).
+        """
         edges, counts = self.edge_face_counts
         b = edges[counts == 1]
         if len(b) == 0:
-            return 0
+            return np.empty(0, np.int64), np.empty(0, np.int64)
         verts, inv = np.unique(b, return_inverse=True)
         inv = inv.reshape(-1, 2)
         g = sp.coo_matrix((np.ones(len(inv)), (inv[:, 0], inv[:, 1])), shape=(len(verts),) * 2)
-        return int(connected_components(g, directed=False)[0])
+        return verts, connected_components(g, directed=False)[1]
+
+    @cached_property
+    def n_boundary_loops(self) -> int:
+        """Number of connected chains of boundary edges."""
+        _, loop = self.boundary_loops
+        return int(loop.max()) + 1 if len(loop) else 0
 
     @cached_property
     def vertex_incident_face(self) -> tuple[IndexArray, IndexArray]:

@@ -115,20 +115,13 @@ def rim_band(mesh: TriMesh, near: FloatArray, radius: float) -> BoolArray:
     -------
     (M,) bool
     """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
     from .errors import GMDSError
 
-    edges, counts = mesh.edge_face_counts
-    rim = edges[counts == 1]
-    if len(rim) == 0:
+    verts, label = mesh.boundary_loops
+    if len(verts) == 0:
         raise GMDSError(f"{mesh.name} is closed: it has no boundary loop to mask around")
-    verts, inverse = np.unique(rim, return_inverse=True)
-    inverse = inverse.reshape(-1, 2)
-    graph = coo_matrix((np.ones(len(inverse)), (inverse[:, 0], inverse[:, 1])), shape=(len(verts),) * 2)
-    _, label = connected_components(graph, directed=False)
     nearest = np.argmin(np.linalg.norm(mesh.vertices[verts] - np.asarray(near, dtype=np.float64), axis=1))
     loop = verts[label == label[nearest]]
     distance, _ = cKDTree(mesh.vertices[loop]).query(mesh.vertices)
