@@ -74,6 +74,12 @@ def expression_to_neutral(name: str, expression, neutral, options: GMDSOptions, 
     return to_neutral, seconds
 
 
+def uv_range(mesh) -> float:
+    """The larger side of the bounding box of the UVs the faces use."""
+    used = mesh.uv[np.unique(mesh.face_uv)]
+    return float(np.max(used.max(axis=0) - used.min(axis=0)))
+
+
 def check(name: str, neutral, options: GMDSOptions, path: str, mask, cache: Path | None) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -81,9 +87,7 @@ def check(name: str, neutral, options: GMDSOptions, path: str, mask, cache: Path
     to_neutral, seconds = expression_to_neutral(name, expression, neutral, options, path, mask, cache)
     carried = carry_uv(neutral, to_neutral)
     own = vertex_uv(expression)
-    used = neutral.uv[np.unique(neutral.face_uv)]
-    uv_range = float(np.max(used.max(axis=0) - used.min(axis=0)))
-    err = np.linalg.norm(carried - own, axis=1) / uv_range
+    err = np.linalg.norm(carried - own, axis=1) / uv_range(neutral)
     exact = float(np.mean(to_neutral.nearest_vertices(neutral) == np.arange(expression.n_vertices)))
     # the map's own error: distance on the neutral face from phi(v) to vertex v (Euclidean, a lower
     # bound of the geodesic one), over the square root of the area, to tell map error from transfer error
@@ -153,7 +157,7 @@ def main() -> int:
         f"Section 6.2 (`propagate_texture` with N's lip mask, {int(mask.sum())} vertices within 0.8 cm of "
         "the mouth's rim: the cropped N embedded into E and the dense map inverted), and **direct** "
         "(E embedded into N, no mask). Errors are Euclidean UV distances as a share of the UV "
-        f"range (the larger side of the used UVs' bounding box, {uv_range_text()}). Written by "
+        f"range (the larger side of the used UVs' bounding box, {uv_range(neutral):.4f}). Written by "
         "`benchmarks/texture_transfer_check.py"
         + (" --identities" if args.identities else "") + "`.\n\n"
         + table(rows)
@@ -167,14 +171,6 @@ def main() -> int:
     write_doc(text)
     print(f"{'PASS' if passed else 'FAIL'}: written to {DOC}")
     return 0 if passed else 1
-
-
-def uv_range_text() -> str:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        neutral = read_mesh(FACES / "generic_neutral_mesh.obj")
-    used = neutral.uv[np.unique(neutral.face_uv)]
-    return f"{float(np.max(used.max(axis=0) - used.min(axis=0))):.4f}"
 
 
 if __name__ == "__main__":

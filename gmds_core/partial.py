@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import GMDSError
 from .geodesics import GeodesicOracle
 from .mesh import TriMesh
 from .typed import BoolArray, FloatArray, IndexArray
@@ -116,8 +117,6 @@ def rim_band(mesh: TriMesh, near: FloatArray, radius: float) -> BoolArray:
     (M,) bool
     """
     from scipy.spatial import cKDTree
-
-    from .errors import GMDSError
 
     verts, label = mesh.boundary_loops
     if len(verts) == 0:
