@@ -8,6 +8,7 @@ forwards the ends of "sequence" jobs here; everything else is wired in this file
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -228,17 +229,26 @@ class Calculus(QObject):
 
     def export_textured(self, role: str, path: str | Path) -> bool:
         """Write the source (with the carried texture) or the target (with its texture) as OBJ."""
-        try:
+
+        def write() -> str:
             pair = self.texture.pair()
             painted = pair.source if role == "source" else pair.target
             if painted.image is None:
                 write_textured_obj(painted.mesh, path, vertex_colors=painted.colours)
             else:
                 write_textured_obj(painted.mesh, path, image=painted.image)
+            return f"textured {role} written to {path}"
+
+        return self._export(f"Cannot export the textured {role}", path, write)
+
+    def _export(self, failure: str, path: str | Path, write: Callable[[], str]) -> bool:
+        """Run ``write`` (which returns the log line); an error is shown under ``failure``."""
+        try:
+            done = write()
         except (GMDSError, OSError) as exc:
-            self.w.show_error(f"Cannot export the textured {role}", f"{path}: {exc}")
+            self.w.show_error(failure, f"{path}: {exc}")
             return False
-        self.w.progress.log(f"textured {role} written to {path}")
+        self.w.progress.log(done)
         return True
 
     def _ask_export_textured_source(self) -> None:
@@ -278,17 +288,16 @@ class Calculus(QObject):
 
     def export_blend_mesh(self, path: str | Path) -> bool:
         """Write the blend at the current lambda (source faces and UVs; blended colours if any)."""
-        try:
+
+        def write() -> str:
             blend = self.blend.blend()
             mesh = replace(
                 blend.mesh(self.blend.lam), texture_path=self.w.document.mesh("source").texture_path
             )
             write_textured_obj(mesh, path, vertex_colors=blend.colors(self.blend.lam))
-        except (GMDSError, OSError) as exc:
-            self.w.show_error("Cannot export the blend", f"{path}: {exc}")
-            return False
-        self.w.progress.log(f"blend at lambda {self.blend.lam:.2f} written to {path}")
-        return True
+            return f"blend at lambda {self.blend.lam:.2f} written to {path}"
+
+        return self._export("Cannot export the blend", path, write)
 
     def export_morph_gif(self, path: str | Path, duration_ms: int = 100) -> bool:
         """Record the source view at every lambda of the morph range and write a GIF."""
@@ -308,13 +317,11 @@ class Calculus(QObject):
         return self._write_gif(path, frames, duration_ms, "morph")
 
     def _write_gif(self, path, frames, duration_ms: int, what: str) -> bool:
-        try:
+        def write() -> str:
             write_gif(path, frames, duration_ms)
-        except (GMDSError, OSError) as exc:
-            self.w.show_error(f"Cannot write the {what} animation", f"{path}: {exc}")
-            return False
-        self.w.progress.log(f"{what} animation of {len(frames)} frames written to {path}")
-        return True
+            return f"{what} animation of {len(frames)} frames written to {path}"
+
+        return self._export(f"Cannot write the {what} animation", path, write)
 
     def _ask_export_blend_mesh(self) -> None:
         self._ask_save(
@@ -403,15 +410,13 @@ class Calculus(QObject):
 
     def export_ensemble_shape(self, path: str | Path) -> bool:
         """Write the shape the ensemble panel shows, on the source's faces."""
-        try:
+
+        def write() -> str:
             positions, title = self.ensemble.shown_positions()
-            mesh = replace(self.shapes.reference, vertices=positions, name=title)
-            write_textured_obj(mesh, path)
-        except (GMDSError, OSError) as exc:
-            self.w.show_error("Cannot export the ensemble shape", f"{path}: {exc}")
-            return False
-        self.w.progress.log(f"{title} written to {path}")
-        return True
+            write_textured_obj(replace(self.shapes.reference, vertices=positions, name=title), path)
+            return f"{title} written to {path}"
+
+        return self._export("Cannot export the ensemble shape", path, write)
 
     def _ask_add_files(self) -> None:
         paths, _ = QFileDialog.getOpenFileNames(
