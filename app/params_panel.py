@@ -1,10 +1,10 @@
-"""The parameters of a run: samples, levels, p, optimizer, iterations, geodesic method."""
+"""The parameters of a run: samples, levels, p, optimizer, iterations, geodesic method, commute term."""
 
 from __future__ import annotations
 
 from dataclasses import replace
 
-from PySide6.QtWidgets import QComboBox, QFormLayout, QSpinBox, QWidget
+from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QSpinBox, QWidget
 
 from gmds_core import GMDSError, GMDSOptions
 
@@ -39,6 +39,11 @@ class ParametersPanel(QWidget):
         self.geodesics = QComboBox()
         for key, name in GEODESIC_NAMES.items():
             self.geodesics.addItem(name, key)
+        self.commute = QCheckBox("add commute-time stress")
+        self.commute.setToolTip(
+            "Add the stress of commute-time distances, which poses distort less than long geodesics "
+            "(off: the paper's geodesic stress alone; never used with a lip mask)"
+        )
         form = QFormLayout(self)
         form.addRow("Samples", self.samples)
         form.addRow("Levels", self.levels)
@@ -46,6 +51,7 @@ class ParametersPanel(QWidget):
         form.addRow("Optimizer", self.optimizer)
         form.addRow("Iterations / level", self.iterations)
         form.addRow("Geodesics", self.geodesics)
+        form.addRow("Global layout", self.commute)
         self.set_options(self._base)
 
     def set_options(self, options: GMDSOptions) -> None:
@@ -57,6 +63,7 @@ class ParametersPanel(QWidget):
         self.optimizer.setCurrentIndex(self.optimizer.findData(options.optimizer))
         self.iterations.setValue(options.max_iterations)
         self.geodesics.setCurrentIndex(self.geodesics.findData(options.geodesics))
+        self.commute.setChecked(max(options.commute_weight, options.commute_weight_coarse) > 0)
 
     def options(self) -> GMDSOptions:
         """The options in the form.
@@ -71,8 +78,14 @@ class ParametersPanel(QWidget):
             p = float("inf") if text in ("inf", "infinity", "∞") else float(text)
         except ValueError:
             raise GMDSError(f"stress p must be a number >= 1 or 'inf', got {text!r}") from None
+        base = self._base
+        if self.commute.isChecked() and max(base.commute_weight, base.commute_weight_coarse) == 0:
+            defaults = GMDSOptions()
+            base = replace(base, commute_weight=defaults.commute_weight, commute_weight_coarse=defaults.commute_weight_coarse)
+        elif not self.commute.isChecked():
+            base = replace(base, commute_weight=0.0, commute_weight_coarse=0.0)
         return replace(
-            self._base,
+            base,
             n_samples=self.samples.value(),
             levels=self.levels.value(),
             p=p,

@@ -89,6 +89,7 @@ def _cmd_match(args) -> int:
         n_samples=args.samples, levels=args.levels, p=args.p, optimizer=args.optimizer,
         max_iterations=args.iterations, geodesics=args.geodesics, dense=args.dense, seed=args.seed,
         mask_criterion=args.mask_criterion,
+        **({"commute_weight": 0.0, "commute_weight_coarse": 0.0} if args.geodesic_stress_only else {}),
     )
     problem = GMDSProblem(source, target, mask, *seeds)
     start = time.perf_counter()
@@ -172,6 +173,8 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--mask-criterion", choices=("full", "boundary"), default="full")
     m.add_argument("--geodesics", choices=GEODESIC_METHODS, default="fmm")
     m.add_argument("--dense", action="store_true", help="also map every source vertex")
+    m.add_argument("--geodesic-stress-only", action="store_true",
+                   help="the paper's objective alone, without the commute-time stress")
     m.add_argument("--seed", type=int, default=0, help="random seed")
     m.add_argument("--largest-component", action="store_true", help="keep only the largest connected piece")
     m.set_defaults(run=_cmd_match)

@@ -11,8 +11,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .commute_time import commute_time_embedding
 from .correspondence import Correspondence, LevelRecord
 from .dense_map import dense_map
+from .embedding_stress import CombinedObjective, EmbeddingStress
 from .errors import GMDSError
 from .geodesics import GEODESIC_METHODS, GeodesicOracle
 from .initialization import coarse_assignments, distance_quantiles, interpolate_points
@@ -72,6 +74,18 @@ class GMDSOptions:
         preserved by real deformations (the error floor on the sumner cat falls
         from 0.037 with q = 0 to 0.019 with q = 3; on the automatic match of the cat
         poses 3 to 5 lowers the mean error from 0.044 to 0.040 on cat-04).
+    commute_weight, commute_weight_coarse : float
+        Weight of the commute-time stress (:mod:`~gmds_core.commute_time`) added to the
+        geodesic stress at the finest and at the coarsest level (geometric in between;
+        0 and 0 give the paper's objective alone). It is scaled at the start of each level
+        to that fraction of the geodesic stress. With few points the fit is ruled by long
+        geodesics, which a pose distorts most (12 % on the sumner cats); commute-time
+        distances change 4 % and fix the global layout, the local geodesic stress then the
+        detail. On the six sumner pairs over 0.03 with geodesics alone (cat-01, 04, 05, 07,
+        horse-07, 09) the mean error fell from 0.036 to 0.029, see docs/accuracy.md. Not used
+        with a source mask: cropping changes diffusion everywhere, not only at the cut.
+    commute_modes : int
+        Laplacian eigenpairs of the commute-time distance.
     mask_criterion : {"full", "boundary"}
         How a source mask becomes pair weights: compare geodesics on the cropped and
         the full surface, or (when only the cropped one is trusted) the boundary test.
@@ -97,6 +111,9 @@ class GMDSOptions:
     prefer_orientation: bool = True
     neighbours: int = 10
     locality: float = 5.0
+    commute_weight: float = 0.3
+    commute_weight_coarse: float = 5.0
+    commute_modes: int = 50
     mask_criterion: str = "full"
     dense: bool = False
     seed: int = 0
@@ -117,6 +134,8 @@ class GMDSOptions:
             (self.hypotheses >= 1, "hypotheses must be at least 1"),
             (self.probe_levels >= 1, "probe_levels must be at least 1"),
             (self.locality >= 0, "locality must be >= 0"),
+            (self.commute_weight >= 0 and self.commute_weight_coarse >= 0, "commute-time weights must be >= 0"),
+            (self.commute_modes >= 1, "commute_modes must be at least 1"),
             (not (self.optimizer == "block" and np.isinf(self.p)),
              "the block-coordinate optimizer needs a finite p: the max does not split by point"),
         ]
@@ -320,14 +339,39 @@ def iter_match(
         sizes = [coarse] + sizes
     n_levels = len(sizes)
     source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling
+    commute = None
+    if problem.source_mask is None and max(options.commute_weight, options.commute_weight_coarse) > 0:
+        yield IterationReport("geodesics", message="Laplacian modes of both meshes (commute-time distances)")
+        e = commute_time_embedding(problem.source, options.commute_modes)[samples]
+        sq = np.einsum("nk,nk->n", e, e)
+        d_commute = np.sqrt(np.maximum(sq[:, None] + sq[None, :] - 2.0 * e @ e.T, 0.0))
+        np.fill_diagonal(d_commute, 0.0)
+        commute = (commute_time_embedding(target, options.commute_modes), d_commute)
+
+    def level_objective(level, start_points, size):
+        """The geodesic stress of the level, with the commute-time stress added when asked."""
+        d = d_source[:size, :size]
+        fraction = (level - 1) / max(n_levels - 1, 1)
+        w = weights[:size, :size]
+        if options.locality > 0 and fraction > 0:
+            w = w * (np.maximum(d, 1e-12) / d[d > 0].mean()) ** -(options.locality * fraction)
+        geodesic = EmbeddingObjective(target_oracle, d, w, options.p)
+        fine, coarse = options.commute_weight, options.commute_weight_coarse
+        mu = coarse ** (1 - fraction) * fine**fraction if fine > 0 and coarse > 0 else coarse + (fine - coarse) * fraction
+        if commute is None or mu <= 0:
+            return geodesic, geodesic
+        coordinates, d_commute = commute
+        dc = d_commute[:size, :size]
+        # weights (d / mean d)^-1: relative residuals, so short pairs count as much as long ones
+        embedding = EmbeddingStress(target_oracle, coordinates, dc, (np.maximum(dc, 1e-12) / dc[dc > 0].mean()) ** -1)
+        start = start_points.off_corners()  # where the optimizer starts
+        g0 = geodesic(start, gradient=False).value
+        e0 = embedding(start, gradient=False).value
+        scale = mu * g0 / e0 if e0 > 0 else mu
+        return CombinedObjective(geodesic, embedding, scale), geodesic
 
     def optimize_level(level, start_points, size, label):
-        d = d_source[:size, :size]
-        q = options.locality * (level - 1) / max(n_levels - 1, 1)
-        w = weights[:size, :size]
-        if q > 0:
-            w = w * (np.maximum(d, 1e-12) / d[d > 0].mean()) ** -q
-        objective = EmbeddingObjective(target_oracle, d, w, options.p)
+        objective, geodesic = level_objective(level, start_points, size)
         steps = minimize(
             objective,
             start_points,
@@ -349,9 +393,9 @@ def iter_match(
                 label, level, n_levels, report.iteration, report.value, report.distortion,
                 report.step, size, samples[:size], report.points,
             )
-        final = objective(points, gradient=False) if last is None else last
-        stress = final.value
-        return LevelRecord(samples[:size], start_points, points, stress, final.distortion, iterations)
+        # the record keeps the paper's stress (eq. 7), without the commute-time term
+        final = geodesic(points, gradient=False) if last is None or objective is not geodesic else last
+        return LevelRecord(samples[:size], start_points, points, final.value, final.distortion, iterations)
 
     def extend(record: LevelRecord, size: int) -> SurfacePoints:
         n_old = len(record.source_vertices)

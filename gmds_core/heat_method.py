@@ -14,7 +14,7 @@ import scipy.sparse.linalg as spla
 from .mesh import TriMesh
 from .typed import FloatArray, IndexArray
 
-__all__ = ["HeatMethodSolver"]
+__all__ = ["HeatMethodSolver", "stiffness_matrix"]
 
 #: heat values below this fraction of the peak are rounding noise for the gradient
 _RESOLVED = 1e-9
@@ -41,6 +41,22 @@ def gradient_operator(mesh: TriMesh) -> sp.csr_matrix:
     return sp.csr_matrix(
         (vals.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * n_faces, mesh.n_vertices)
     )
+
+
+def stiffness_matrix(mesh: TriMesh) -> sp.csc_matrix:
+    """Cotangent stiffness matrix ``G^T diag(face areas) G`` (symmetric, positive semi-definite).
+
+    Parameters
+    ----------
+    mesh : TriMesh
+
+    Returns
+    -------
+    (M, M) sparse
+        ``u^T K u`` is the Dirichlet energy of the piecewise-linear function u.
+    """
+    grad = gradient_operator(mesh)
+    return (grad.T @ sp.diags(np.tile(mesh.face_areas, 3)) @ grad).tocsc()
 
 
 def _factor_spd(matrix: sp.csc_matrix) -> spla.SuperLU:

@@ -57,3 +57,16 @@ def test_bad_arguments_end_with_one_line_and_nonzero_exit(demo, tmp_path, capsys
     err = capsys.readouterr().err.strip().splitlines()
     assert code != 0
     assert message in err[-1] and err[-1].startswith("gmds: error:")
+
+
+def test_geodesic_stress_only_gives_the_papers_objective(demo, tmp_path):
+    from gmds_core import match, read_mesh
+
+    src, tgt = demo
+    out = tmp_path / "paper.npz"
+    args = ["match", str(src), str(tgt), "-o", str(out), "--samples", "30", "--levels", "2", "--geodesic-stress-only"]
+    assert main(args) == 0
+    paper = match(read_mesh(src), read_mesh(tgt), n_samples=30, levels=2, commute_weight=0.0, commute_weight_coarse=0.0)
+    data = np.load(out)
+    np.testing.assert_array_equal(data["target_faces"], paper.target_points.faces)
+    np.testing.assert_allclose(data["target_barycentric"], paper.target_points.bary)

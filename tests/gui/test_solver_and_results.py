@@ -8,6 +8,7 @@ import numpy as np
 from PySide6.QtCore import QPoint
 
 from app.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
+from gmds_core import GMDSOptions
 
 from .conftest import colour_share, frontal_vertex, non_background_share, run_and_wait
 
@@ -149,3 +150,16 @@ def test_worker_failure_shows_a_dialog_and_the_app_keeps_working(qtbot, window):
     window.params.set_options(replace(window.params.options(), n_samples=25, levels=2, max_iterations=15))
     assert run_and_wait(qtbot, window) == "finished"
     assert doc.result is not None and not np.isin(doc.result.source_vertices, np.arange(50)).any()
+
+
+def test_commute_term_checkbox_sets_the_options(window):
+    params = window.params
+    assert params.commute.isChecked()
+    params.commute.setChecked(False)
+    off = params.options()
+    assert (off.commute_weight, off.commute_weight_coarse) == (0.0, 0.0)
+    params.set_options(off)
+    assert not params.commute.isChecked()
+    params.commute.setChecked(True)
+    on = params.options()
+    assert on.commute_weight == GMDSOptions().commute_weight and on.commute_weight_coarse == GMDSOptions().commute_weight_coarse
