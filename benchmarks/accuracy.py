@@ -78,7 +78,8 @@ def write_table(rows, out: Path, command: str) -> None:
         "",
         f"Command: `{command}` (defaults unless overridden: N = {GMDSOptions().n_samples} samples, "
         f"{GMDSOptions().levels} levels, p = 2, CG, fast-marching "
-        "geodesics, no seeds, fully automatic).",
+        f"geodesics, commute-time stress from {GMDSOptions().commute_weight_coarse:g} to {GMDSOptions().commute_weight:g} "
+        f"times the geodesic stress ({GMDSOptions().commute_modes} modes), no seeds, fully automatic).",
         "",
         "Error: mean geodesic distance on the target between the image of each sample and its true image,",
         "divided by the square root of the target's area. *Reported* counts a whole-shape left/right flip",

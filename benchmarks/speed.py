@@ -6,7 +6,8 @@ Usage::
 
 Prints: time per geodesic row for each method; stress plus gradient time for N = 100
 points (median of 200 calls, steady and with every point on a new triangle); a whole
-automatic match (N = 200, 6 levels) of two horse poses including geodesics; and the
+automatic match (N = 200, 6 levels; with and without the commute-time stress, and at the
+default 8 levels) of two horse poses including geodesics and Laplacian modes; and the
 21,887-vertex camel pair with the peak resident memory of the process and the bytes of
 cached distance rows (no M x M matrix is ever built).
 """
@@ -93,9 +94,11 @@ def main() -> int:
         print(f"stress + gradient, N = 100: {1000 * steady:.2f} ms steady, {1000 * moved:.2f} ms with every "
               "point on a new triangle (medians of 200)")
         horse = DATA / "horse-poses/horse-reference.obj", DATA / "horse-poses/horse-01.obj"
-        for levels in (6, GMDSOptions().levels):
-            seconds, cpu, corr, source, _ = timed_match(*horse, n_samples=200, levels=levels)
-            print(f"horse-reference -> horse-01 ({source.n_vertices} vertices), N = 200, {levels} levels: "
+        paper_only = {"commute_weight": 0.0, "commute_weight_coarse": 0.0}
+        for levels, extra, label in ((6, {}, "defaults"), (6, paper_only, "geodesic stress only"),
+                                     (GMDSOptions().levels, {}, "defaults")):
+            seconds, cpu, corr, source, _ = timed_match(*horse, n_samples=200, levels=levels, **extra)
+            print(f"horse-reference -> horse-01 ({source.n_vertices} vertices), N = 200, {levels} levels, {label}: "
                   f"{seconds:.1f} s wall, {cpu:.1f} s CPU")
     if not args.skip_camel:
         seconds, _, corr, source, target = timed_match(DATA / "camel-poses/camel-reference.obj",

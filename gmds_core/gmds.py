@@ -10,6 +10,7 @@ from collections.abc import Generator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .commute_time import commute_time_embedding
 from .correspondence import Correspondence, LevelRecord
@@ -322,8 +323,19 @@ def iter_match(
     Returns
     -------
     Correspondence
+
+    Notes
+    -----
+    While the solver runs, BLAS keeps one thread: the fast marching has its own two, and
+    OpenBLAS threads spinning after each small matrix product slowed it by 1.5 s of a
+    12 s horse match on two cores.
     """
-    options = options or GMDSOptions()
+    with threadpool_limits(limits=1, user_api="blas"):
+        return (yield from _solve(problem, options or GMDSOptions(), source_oracle, target_oracle))
+
+
+def _solve(problem, options, source_oracle, target_oracle):
+    """The body of :func:`iter_match`."""
     rng = np.random.default_rng(options.seed)
     target = problem.target
     yield IterationReport("geodesics", message=f"preparing geodesics on {problem.source.name}")
