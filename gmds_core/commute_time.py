@@ -62,7 +62,13 @@ def laplacian_eigenpairs(mesh: TriMesh, count: int) -> tuple[FloatArray, FloatAr
     # shift-invert just below zero: the stiffness matrix itself is singular (constants)
     shift = -1e-8 * float(stiffness.diagonal().mean()) / float(mesh.vertex_areas.mean())
     v0 = np.full(n, 1.0 / np.sqrt(n))  # fixed start vector: a run repeats exactly
-    values, vectors = spla.eigsh(stiffness, k=count, M=mass, sigma=shift, which="LM", v0=v0)
+    try:
+        values, vectors = spla.eigsh(stiffness, k=count, M=mass, sigma=shift, which="LM", v0=v0)
+    except (spla.ArpackNoConvergence, spla.ArpackError, RuntimeError) as error:
+        raise GMDSError(
+            f"the Laplacian modes of {mesh.name} could not be computed ({error}); "
+            "match with the geodesic stress only (gmds match --geodesic-stress-only)"
+        ) from None
     order = np.argsort(values)
     return np.maximum(values[order], 0.0), vectors[:, order]
 
@@ -79,8 +85,9 @@ def commute_time_embedding(mesh: TriMesh, modes: int = 50) -> FloatArray:
 
     Returns
     -------
-    (M, modes) float
-        ``phi_k(v) / sqrt(lambda_k)``. Distances are scale-free: the same for the mesh and
+    (M, k) float
+        ``phi_k(v) / sqrt(lambda_k)``, k = ``modes`` (fewer on a mesh in several pieces,
+        whose extra zero modes are left out). Distances are scale-free: the same for the mesh and
         a uniformly scaled copy. Computed once per mesh and mode count, then cached for as
         long as the mesh lives.
     """

@@ -16,7 +16,15 @@ from .objective import EmbeddingObjective, Evaluation
 from .surface_points import SurfacePoints
 from .typed import FloatArray
 
-__all__ = ["CombinedObjective", "EmbeddingStress"]
+__all__ = ["CombinedObjective", "EmbeddingStress", "embedding_distances"]
+
+
+def embedding_distances(coordinates: FloatArray) -> FloatArray:
+    """Euclidean distances between the rows of ``coordinates``, (N, k) -> (N, N), zero diagonal."""
+    sq = np.einsum("nk,nk->n", coordinates, coordinates)
+    d = np.sqrt(np.maximum(sq[:, None] + sq[None, :] - 2.0 * coordinates @ coordinates.T, 0.0))
+    np.fill_diagonal(d, 0.0)
+    return d
 
 
 class EmbeddingStress:
@@ -62,9 +70,7 @@ class EmbeddingStress:
     def __call__(self, points: SurfacePoints, gradient: bool = True) -> Evaluation:
         """Evaluate the stress (and its tangent gradient, (N, 3)) at ``points``."""
         e, corners = self._embed(points)
-        sq = np.einsum("nk,nk->n", e, e)
-        d = np.sqrt(np.maximum(sq[:, None] + sq[None, :] - 2.0 * e @ e.T, 0.0))
-        np.fill_diagonal(d, 0.0)
+        d = embedding_distances(e)
         r = self.source_distances - d
         value = 0.5 * float(np.sum(self.weights * r * r)) / self._total
         grad = None

@@ -15,7 +15,7 @@ from threadpoolctl import threadpool_limits
 from .commute_time import commute_time_embedding
 from .correspondence import Correspondence, LevelRecord
 from .dense_map import dense_map
-from .embedding_stress import CombinedObjective, EmbeddingStress
+from .embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
 from .errors import GMDSError
 from .geodesics import GEODESIC_METHODS, GeodesicOracle
 from .initialization import coarse_assignments, distance_quantiles, interpolate_points
@@ -83,7 +83,7 @@ class GMDSOptions:
         geodesics, which a pose distorts most (12 % on the sumner cats); commute-time
         distances change 4 % and fix the global layout, the local geodesic stress then the
         detail. On the six sumner pairs over 0.03 with geodesics alone (cat-01, 04, 05, 07,
-        horse-07, 09) the mean error fell from 0.036 to 0.029, see docs/accuracy.md. Not used
+        horse-07, 09) the mean error fell from 0.036 to 0.028, see docs/accuracy.md. Not used
         with a source mask: cropping changes diffusion everywhere, not only at the cut.
     commute_modes : int
         Laplacian eigenpairs of the commute-time distance.
@@ -354,10 +354,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     commute = None
     if problem.source_mask is None and max(options.commute_weight, options.commute_weight_coarse) > 0:
         yield IterationReport("geodesics", message="Laplacian modes of both meshes (commute-time distances)")
-        e = commute_time_embedding(problem.source, options.commute_modes)[samples]
-        sq = np.einsum("nk,nk->n", e, e)
-        d_commute = np.sqrt(np.maximum(sq[:, None] + sq[None, :] - 2.0 * e @ e.T, 0.0))
-        np.fill_diagonal(d_commute, 0.0)
+        d_commute = embedding_distances(commute_time_embedding(problem.source, options.commute_modes)[samples])
         commute = (commute_time_embedding(target, options.commute_modes), d_commute)
 
     def level_objective(level, start_points, size):

@@ -25,6 +25,7 @@ def figure_pair():
 
 
 def _distances(e: np.ndarray) -> np.ndarray:
+    """Reference distances, by broadcasting rather than the Gram matrix that the code uses."""
     return np.linalg.norm(e[:, None, :] - e[None, :, :], axis=2)
 
 
