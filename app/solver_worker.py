@@ -8,7 +8,6 @@ sees at most one report per ``interval_ms``) and starts a queued job once the la
 
 from __future__ import annotations
 
-import gc
 import threading
 import traceback
 
@@ -130,10 +129,6 @@ class JobRunner(QObject):
         thread.finished.connect(self._on_thread_finished)
         self._thread, self._worker, self._ending = thread, worker, None
         self._flush.start()
-        # Collect cyclic garbage here, on the GUI thread: if the collector ran in the worker and
-        # freed a closed view's plotter there, its VTK teardown deadlocked with a render on the
-        # GUI thread (seen in the GUI tests: BasePlotter.__del__ in the solver thread).
-        gc.collect()
         thread.start()
         self.started.emit(job)
 

@@ -6,6 +6,7 @@ would not render VTK. Without a display every GUI test is skipped with the reaso
 
 from __future__ import annotations
 
+import gc
 import os
 import shutil
 
@@ -72,6 +73,10 @@ def window(qtbot, tmp_path, pair_files):
     yield win
     win.runner.cancel()
     win.runner.wait(20000)
+    # free the closed window's plotters here, on the GUI thread: collected later by a solver
+    # thread, their VTK teardown deadlocked with a render of the next test's window
+    win.close()
+    gc.collect()
 
 
 def non_background_share(image: np.ndarray) -> float:

@@ -88,12 +88,20 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     vertex = frontal_vertex(window, "source", doc.mesh("source").vertices.mean(axis=0) + [0, 0.3, 0])
     target_xyz = doc.mesh("source").vertices[vertex]
 
-    def marks_the_vertex():  # an earlier mouse position may still be marked: wait for this one
-        return (window.views["target"].has_overlay("hover") and
-                np.linalg.norm(window.views["source"].overlay_positions("hover")[0] - target_xyz) < 0.05)
+    where = view.display_position(target_xyz)
+    nudges = iter(range(1000))
 
-    qtbot.mouseMove(view.plotter.interactor, view.display_position(target_xyz))
-    qtbot.waitUntil(marks_the_vertex, timeout=3000)
+    def marks_the_vertex():  # an earlier mouse position may still be marked: wait for this one
+        if (window.views["target"].has_overlay("hover") and
+                np.linalg.norm(window.views["source"].overlay_positions("hover")[0] - target_xyz) < 0.05):
+            return True
+        # a move can reach the view while it still draws the last colour mode and pick nothing;
+        # the pointer then rests and no further event comes: move it again by a pixel
+        qtbot.mouseMove(view.plotter.interactor, where + QPoint(next(nudges) % 2, 0))
+        return False
+
+    qtbot.mouseMove(view.plotter.interactor, where)
+    qtbot.waitUntil(marks_the_vertex, timeout=5000)
     here = window.views["source"].overlay_positions("hover")[0]
     hovered = int(np.argmin(np.linalg.norm(doc.mesh("source").vertices - here, axis=1)))
     assert np.linalg.norm(here - doc.mesh("source").vertices[vertex]) < 0.05  # the vertex under the mouse
