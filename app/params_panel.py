@@ -63,7 +63,7 @@ class ParametersPanel(QWidget):
         self.optimizer.setCurrentIndex(self.optimizer.findData(options.optimizer))
         self.iterations.setValue(options.max_iterations)
         self.geodesics.setCurrentIndex(self.geodesics.findData(options.geodesics))
-        self.commute.setChecked(max(options.commute_weight, options.commute_weight_coarse) > 0)
+        self.commute.setChecked(options.uses_commute_time)
 
     def options(self) -> GMDSOptions:
         """The options in the form.
@@ -78,14 +78,8 @@ class ParametersPanel(QWidget):
             p = float("inf") if text in ("inf", "infinity", "∞") else float(text)
         except ValueError:
             raise GMDSError(f"stress p must be a number >= 1 or 'inf', got {text!r}") from None
-        base = self._base
-        if self.commute.isChecked() and max(base.commute_weight, base.commute_weight_coarse) == 0:
-            defaults = GMDSOptions()
-            base = replace(base, commute_weight=defaults.commute_weight, commute_weight_coarse=defaults.commute_weight_coarse)
-        elif not self.commute.isChecked():
-            base = replace(base, commute_weight=0.0, commute_weight_coarse=0.0)
         return replace(
-            base,
+            self._base.with_commute_time(self.commute.isChecked()),
             n_samples=self.samples.value(),
             levels=self.levels.value(),
             p=p,

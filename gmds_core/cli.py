@@ -89,8 +89,7 @@ def _cmd_match(args) -> int:
         n_samples=args.samples, levels=args.levels, p=args.p, optimizer=args.optimizer,
         max_iterations=args.iterations, geodesics=args.geodesics, dense=args.dense, seed=args.seed,
         mask_criterion=args.mask_criterion,
-        **({"commute_weight": 0.0, "commute_weight_coarse": 0.0} if args.geodesic_stress_only else {}),
-    )
+    ).with_commute_time(not args.geodesic_stress_only)
     problem = GMDSProblem(source, target, mask, *seeds)
     start = time.perf_counter()
     corr = _run_match(problem, options, sys.stderr)

@@ -144,6 +144,27 @@ class GMDSOptions:
             if not ok:
                 raise GMDSError(message)
 
+    @property
+    def uses_commute_time(self) -> bool:
+        """Whether the commute-time stress is added at some level."""
+        return max(self.commute_weight, self.commute_weight_coarse) > 0
+
+    def with_commute_time(self, on: bool) -> GMDSOptions:
+        """These options with the commute-time stress off (both weights 0), or on: kept as they
+        are when already on, else the default weights."""
+        if on == self.uses_commute_time:
+            return self
+        weights = GMDSOptions() if on else GMDSOptions(commute_weight=0.0, commute_weight_coarse=0.0)
+        return replace(self, commute_weight=weights.commute_weight, commute_weight_coarse=weights.commute_weight_coarse)
+
+    def commute_weight_at(self, fraction: float) -> float:
+        """Weight of the commute-time stress at ``fraction`` of the way from the coarsest level (0)
+        to the finest (1): geometric between the two weights, linear when one of them is 0."""
+        fine, coarse = self.commute_weight, self.commute_weight_coarse
+        if fine > 0 and coarse > 0:
+            return coarse ** (1 - fraction) * fine**fraction
+        return coarse + (fine - coarse) * fraction
+
 
 def _vertex_ids(values, what: str) -> IndexArray:
     """(k,) int64 from whole numbers; fractional, non-finite or non-numeric ids are refused."""
@@ -352,7 +373,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     n_levels = len(sizes)
     source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling
     commute = None
-    if problem.source_mask is None and max(options.commute_weight, options.commute_weight_coarse) > 0:
+    if problem.source_mask is None and options.uses_commute_time:
         yield IterationReport("geodesics", message="Laplacian modes of both meshes (commute-time distances)")
         d_commute = embedding_distances(commute_time_embedding(problem.source, options.commute_modes)[samples])
         commute = (commute_time_embedding(target, options.commute_modes), d_commute)
@@ -365,8 +386,7 @@ def _solve(problem, options, source_oracle, target_oracle):
         if options.locality > 0 and fraction > 0:
             w = w * (np.maximum(d, 1e-12) / d[d > 0].mean()) ** -(options.locality * fraction)
         geodesic = EmbeddingObjective(target_oracle, d, w, options.p)
-        fine, coarse = options.commute_weight, options.commute_weight_coarse
-        mu = coarse ** (1 - fraction) * fine**fraction if fine > 0 and coarse > 0 else coarse + (fine - coarse) * fraction
+        mu = options.commute_weight_at(fraction)
         if commute is None or mu <= 0:
             return geodesic, geodesic
         coordinates, d_commute = commute

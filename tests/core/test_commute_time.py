@@ -185,3 +185,15 @@ def test_commute_term_is_skipped_with_a_mask_or_when_turned_off(figure_pair):
 def test_bad_commute_options_are_refused(kwargs):
     with pytest.raises(GMDSError, match="commute"):
         GMDSOptions(**kwargs)
+
+
+def test_commute_weight_runs_geometrically_from_coarse_to_fine_and_switches_off_and_on():
+    options = GMDSOptions(commute_weight=0.3, commute_weight_coarse=5.0)
+    assert options.commute_weight_at(0.0) == pytest.approx(5.0)
+    assert options.commute_weight_at(1.0) == pytest.approx(0.3)
+    assert options.commute_weight_at(0.5) == pytest.approx(np.sqrt(5.0 * 0.3))
+    off = options.with_commute_time(False)
+    assert not off.uses_commute_time and off.commute_weight_at(0.5) == 0.0
+    assert off.with_commute_time(True) == GMDSOptions()
+    custom = GMDSOptions(commute_weight=0.0, commute_weight_coarse=2.0)
+    assert custom.with_commute_time(True) is custom and custom.commute_weight_at(0.5) == pytest.approx(1.0)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 
 import numpy as np
@@ -89,7 +90,7 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     target_xyz = doc.mesh("source").vertices[vertex]
 
     where = view.display_position(target_xyz)
-    nudges = iter(range(1000))
+    nudges = itertools.count()
 
     def marks_the_vertex():  # an earlier mouse position may still be marked: wait for this one
         if (window.views["target"].has_overlay("hover") and
