@@ -80,6 +80,11 @@ class EmbeddingStress:
             grad = self._tangent(points, corners, c.sum(axis=1)[:, None] * e - c @ e)
         return Evaluation(value, float(np.sqrt(value)), grad, d)
 
+    def point_terms(self, points: SurfacePoints) -> FloatArray:
+        """Each point's share of the stress (its pair terms; they add up to twice the value), (N,)."""
+        r = self.source_distances - embedding_distances(self._embed(points)[0])
+        return np.sum(self.weights * r * r, axis=1) / self._total
+
     def row_terms(self, index: int, point: SurfacePoints, points: SurfacePoints) -> tuple[float, FloatArray]:
         """Terms of the pairs of point ``index`` at position ``point``, and their gradient (3,)."""
         e_all, _ = self._embed(points)
@@ -121,6 +126,10 @@ class CombinedObjective:
         e = self.embedding(points, gradient)
         grad = g.gradient + self.scale * e.gradient if gradient else None
         return Evaluation(g.value + self.scale * e.value, g.distortion, grad, g.target_distances)
+
+    def point_terms(self, points: SurfacePoints) -> FloatArray:
+        """Each point's share of the combined objective, (N,) float."""
+        return self.geodesic.point_terms(points) + self.scale * self.embedding.point_terms(points)
 
     def row_terms(self, index: int, point: SurfacePoints, points: SurfacePoints) -> tuple[float, FloatArray]:
         """Block-coordinate terms of one point: the two objectives' terms, combined."""

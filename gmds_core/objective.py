@@ -82,6 +82,21 @@ class EmbeddingObjective:
         grad = pairs.gradient_a(self.oracle.mesh, points, derivative) if gradient else None
         return Evaluation(value, distortion, grad, pairs.distances)
 
+    def point_terms(self, points: SurfacePoints) -> FloatArray:
+        """Each point's share of the stress: the sum of its pair terms, (N,) float.
+
+        Normalised like the objective, so the shares add up to twice its value (every
+        pair has two ends). For p = inf the terms are the squared residuals, which rank
+        the points as well and do not depend on the smoothing.
+        """
+        r = self.source_distances - self(points, gradient=False).target_distances
+        if self.p == 1:
+            s = self.smoothing
+            mag = np.sqrt(r * r + s * s) - s
+        else:
+            mag = np.abs(r) ** (2.0 if np.isinf(self.p) else self.p)
+        return np.sum(self.weights * mag, axis=1) / (0.5 * float(self.weights.sum()))
+
     def row_terms(self, index: int, point: SurfacePoints, points: SurfacePoints):
         """Stress terms of the pairs of one point, for block-coordinate descent.
 

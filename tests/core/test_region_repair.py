@@ -1,0 +1,133 @@
+"""Re-seating regions embedded in a wrong basin: point shares, outlier test, repair on meshes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gmds_core import GeodesicOracle, evaluate_map, iter_match, read_mesh
+from gmds_core.commute_time import commute_time_embedding
+from gmds_core.embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
+from gmds_core.gmds import GMDSOptions, GMDSProblem
+from gmds_core.objective import EmbeddingObjective
+from gmds_core.optimize import minimize
+from gmds_core.region_repair import RepairReport, outlying_regions, region_labels, repair_regions
+from gmds_core.sampling import farthest_point_sampling
+from gmds_core.shapes import humanoid
+from gmds_core.surface_points import SurfacePoints
+
+from ..conftest import DATA, needs_data
+
+
+@pytest.fixture(scope="module")
+def figure():
+    """A figure, its bent pose (same vertex order: the truth is the identity) and 40 samples."""
+    source, target = humanoid(0.0, resolution=2), humanoid(1.0, resolution=2)
+    source_oracle, target_oracle = GeodesicOracle(source, "fmm"), GeodesicOracle(target, "fmm")
+    samples = farthest_point_sampling(source_oracle, 40, rng=np.random.default_rng(0))
+    return source, target, target_oracle, samples, source_oracle.pairwise(samples)
+
+
+@pytest.mark.parametrize("p", [1.0, 2.0, 3.0])
+def test_point_shares_add_up_to_twice_the_stress(figure, p):
+    _, target, oracle, samples, d = figure
+    points = SurfacePoints.from_vertices(target, samples).off_corners(0.3)
+    objective = EmbeddingObjective(oracle, d, (d + d.mean()) ** -1, p)
+    terms = objective.point_terms(points)
+    assert terms.shape == (len(samples),)
+    np.testing.assert_allclose(terms.sum(), 2 * objective(points, gradient=False).value, rtol=1e-10)
+    # each share is what block-coordinate descent sees for that point
+    for i in (0, 17):
+        np.testing.assert_allclose(terms[i], objective.row_terms(i, points.subset(slice(i, i + 1)), points)[0],
+                                   rtol=1e-6)
+
+
+def test_point_shares_of_the_embedding_and_the_combined_stress(figure):
+    source, target, oracle, samples, d = figure
+    points = SurfacePoints.from_vertices(target, samples).off_corners(0.3)
+    d_commute = embedding_distances(commute_time_embedding(source, 20)[samples])
+    embedding = EmbeddingStress(oracle, commute_time_embedding(target, 20), d_commute)
+    np.testing.assert_allclose(embedding.point_terms(points).sum(), 2 * embedding(points, gradient=False).value,
+                               rtol=1e-10)
+    combined = CombinedObjective(EmbeddingObjective(oracle, d), embedding, 0.7)
+    np.testing.assert_allclose(combined.point_terms(points).sum(), 2 * combined(points, gradient=False).value,
+                               rtol=1e-10)
+
+
+def test_regions_and_outliers():
+    d = np.array([[0, 5, 1, 4, 2], [5, 0, 4, 1, 3], [1, 4, 0, 3, 1], [4, 1, 3, 0, 2], [2, 3, 1, 2, 0]], float)
+    labels = region_labels(d, 2)
+    assert labels.tolist() == [0, 1, 0, 1, 0]
+    three = np.array([0, 0, 1, 1, 2, 2])
+    assert outlying_regions(np.array([1.0, 1.0, 9.0, 7.0, 1.2, 0.8]), three, 3.0).tolist() == [1]
+    five = np.array([0, 0, 1, 1, 2, 2, 3, 4])
+    assert outlying_regions(np.array([1.0, 1.0, 9.0, 7.0, 30.0, 20.0, 1.0, 1.2]), five, 3.0).tolist() == [2, 1]
+    assert outlying_regions(np.array([1.0, 1.0, 2.0, 2.0, 1.5, 1.5]), three, 3.0).size == 0
+    assert outlying_regions(np.zeros(6), three, 3.0).size == 0
+
+
+def _optimizer(objective, start):
+    return minimize(objective, start, max_iterations=60, tolerance=1e-5)
+
+
+def test_a_region_put_on_the_wrong_limb_is_reseated(figure):
+    _, target, oracle, samples, d = figure
+    objective = EmbeddingObjective(oracle, d)
+    truth = SurfacePoints.from_vertices(target, samples)
+    labels = region_labels(d, 8)
+    # move the region of the coarse sample farthest from sample 0 onto another region's place
+    region = int(np.argmax(d[0, 1:8])) + 1
+    members = np.flatnonzero(labels == region)
+    elsewhere = np.flatnonzero(labels == (region + 3) % 8)
+    wrong = samples.copy()
+    wrong[members] = samples[np.resize(elsewhere, len(members))]
+    start = SurfacePoints.from_vertices(target, wrong)
+    broken = _run(_optimizer(objective, start))
+    before = evaluate_map(oracle, broken, samples).mean
+    candidates = farthest_point_sampling(oracle, 64, rng=np.random.default_rng(1))
+    outcome = RepairReport()
+    repaired = _run(repair_regions(objective, broken, d, np.ones_like(d), 8, candidates, _optimizer,
+                                   report=outcome))
+    assert region in outcome.outlying
+    assert region in outcome.reseated
+    assert objective(repaired, gradient=False).value < objective(broken, gradient=False).value
+    after = evaluate_map(oracle, repaired, samples).mean
+    assert after < 0.5 * before
+    assert after < 0.03
+    # from the optimized truth the bend makes regions outlying too; what the repair promises is a
+    # stress no higher, and (the bend is far from isometric) an error that stays small
+    optimized = _run(_optimizer(objective, truth))
+    kept = _run(repair_regions(objective, optimized, d, np.ones_like(d), 8, candidates, _optimizer))
+    assert objective(kept, gradient=False).value <= objective(optimized, gradient=False).value
+    assert evaluate_map(oracle, kept, samples).mean < 0.02
+
+
+def _run(steps):
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return done.value
+
+
+@needs_data
+@pytest.mark.slow
+def test_horse_head_turned_round():
+    """horse-09: the coarse levels embed the head back to front (error 0.24 at the nose)."""
+    source = read_mesh(DATA / "sumner/horse-poses/horse-reference.obj")
+    target = read_mesh(DATA / "sumner/horse-poses/horse-09.obj")
+    oracle = GeodesicOracle(target, "fmm")
+    messages = []
+    steps = iter_match(GMDSProblem(source, target), GMDSOptions(), target_oracle=oracle)
+    while True:
+        try:
+            report = next(steps)
+        except StopIteration as done:
+            corr = done.value
+            break
+        if report.stage == "repair" and report.iteration == 0:
+            messages.append(report.message)
+    assert any("re-seated 1" in m for m in messages), messages
+    errors = evaluate_map(oracle, corr.target_points, corr.source_vertices).errors
+    assert errors[0] < 0.05  # the nose tip, the first sample
+    assert errors.mean() < 0.025
