@@ -104,7 +104,8 @@ class SolveJob:
         Set once the solver has returned (a cancel during the analysis keeps it).
     analysis : Analysis or None
     last_report : IterationReport or None
-        The last report that carried points (the last good state if the run stops).
+        The last report that carried points, repair trials left out (the last good state if
+        the run stops).
     """
 
     kind = "solve"
@@ -132,7 +133,7 @@ class SolveJob:
                 except StopIteration as finished:
                     self.correspondence = finished.value
                     break
-                if report.points is not None:
+                if report.points is not None and report.stage != "repair":  # a repair trial may be worse
                     last = self.last_report
                     if last is None or (last.stage, last.level) != (report.stage, report.level):
                         self._level_start = report

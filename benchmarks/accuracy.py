@@ -79,7 +79,9 @@ def write_table(rows, out: Path, command: str) -> None:
         f"Command: `{command}` (defaults unless overridden: N = {GMDSOptions().n_samples} samples, "
         f"{GMDSOptions().levels} levels, p = 2, CG, fast-marching "
         f"geodesics, commute-time stress from {GMDSOptions().commute_weight_coarse:g} to {GMDSOptions().commute_weight:g} "
-        f"times the geodesic stress ({GMDSOptions().commute_modes} modes), no seeds, fully automatic).",
+        f"times the geodesic stress ({GMDSOptions().commute_modes} modes), outlying regions re-seated and the layout "
+        f"re-aligned after the first levels of at least {GMDSOptions().repair_points} and "
+        f"{GMDSOptions().realign_points} points, no seeds, fully automatic).",
         "",
         "Error: mean geodesic distance on the target between the image of each sample and its true image,",
         "divided by the square root of the target's area. *Reported* counts a whole-shape left/right flip",

@@ -25,6 +25,7 @@ from .optimize import OPTIMIZERS, minimize
 from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
 from .region_repair import RepairReport, repair_regions
+from .spectral_alignment import spectral_realignment
 from .sampling import farthest_point_sampling, level_sizes
 from .surface_points import SurfacePoints
 from .typed import BoolArray, IndexArray
@@ -97,6 +98,14 @@ class GMDSOptions:
         It turns the horse heads the right way round: horse-03, 07 and 09 from 0.028,
         0.026 and 0.031 to 0.021, 0.017 and 0.020.
     repair_points, repair_starts : int
+    realign_points : int
+        After the first level with at least this many points (after the repair when both
+        fall there), the layout is also re-aligned in the commute-time coordinates
+        (:mod:`~gmds_core.spectral_alignment`), optimized from there and kept where the
+        objective falls; 0 turns it off. Automatic mode with the commute-time stress only.
+        It undoes slow drifts of the whole layout, which the local fine levels do not see:
+        cat-07 0.031 -> 0.028 (0.027 at 80 points, which costs 1-3 s more on the horse with
+        6 levels, where that level has 105 points; 0.3-0.7 s at 48).
     mask_criterion : {"full", "boundary"}
         How a source mask becomes pair weights: compare geodesics on the cropped and
         the full surface, or (when only the cropped one is trusted) the boundary test.
@@ -128,6 +137,7 @@ class GMDSOptions:
     repair_ratio: float = 3.0
     repair_points: int = 48
     repair_starts: int = 4
+    realign_points: int = 48
     mask_criterion: str = "full"
     dense: bool = False
     seed: int = 0
@@ -152,6 +162,7 @@ class GMDSOptions:
             (self.commute_modes >= 1, "commute_modes must be at least 1"),
             (self.repair_ratio == 0 or self.repair_ratio > 1, "repair_ratio must be 0 (off) or over 1"),
             (self.repair_points >= 1 and self.repair_starts >= 1, "repair_points and repair_starts must be at least 1"),
+            (self.realign_points >= 0, "realign_points must be >= 0 (0 turns the re-alignment off)"),
             (not (self.optimizer == "block" and np.isinf(self.p)),
              "the block-coordinate optimizer needs a finite p: the max does not split by point"),
         ]
@@ -391,8 +402,9 @@ def _solve(problem, options, source_oracle, target_oracle):
     commute = None
     if problem.source_mask is None and options.uses_commute_time:
         yield IterationReport("geodesics", message="Laplacian modes of both meshes (commute-time distances)")
-        d_commute = embedding_distances(commute_time_embedding(problem.source, options.commute_modes)[samples])
-        commute = (commute_time_embedding(target, options.commute_modes), d_commute)
+        source_coordinates = commute_time_embedding(problem.source, options.commute_modes)[samples]
+        target_coordinates = commute_time_embedding(target, options.commute_modes)
+        commute = (target_coordinates, embedding_distances(source_coordinates), source_coordinates)
 
     def objective_weights(level, size):
         """Pair weights of the geodesic stress at a level: mask weights times the locality ramp."""
@@ -410,7 +422,7 @@ def _solve(problem, options, source_oracle, target_oracle):
         mu = options.commute_weight_at(fraction)
         if commute is None or mu <= 0:
             return geodesic, geodesic
-        coordinates, d_commute = commute
+        coordinates, d_commute, _ = commute
         dc = d_commute[:size, :size]
         # weights (d / mean d)^-1: relative residuals, so short pairs count as much as long ones
         embedding = EmbeddingStress(target_oracle, coordinates, dc, (np.maximum(dc, 1e-12) / dc[dc > 0].mean()) ** -1)
@@ -480,8 +492,23 @@ def _solve(problem, options, source_oracle, target_oracle):
             neighbours=options.neighbours, report=outcome, on_start=announce,
         )
         yield IterationReport("repair", level, n_levels, n_points=size, message=outcome.summary())
-        if not outcome.reseated:
-            return record
+        return replaced(record, points, geodesic) if outcome.reseated else record
+
+    def realign_level(level: int, record: LevelRecord):
+        """:func:`~gmds_core.spectral_alignment.spectral_realignment` on a level; the record, updated."""
+        size = len(record.source_vertices)
+        objective, geodesic = level_objective(level, record.initial, size)
+        target_coordinates, _, source_coordinates = commute
+        vertices = spectral_realignment(source_coordinates[:size], target_coordinates, target, record.final)
+        start = SurfacePoints.from_vertices(target, vertices)
+        trial, _, _ = yield from descend(objective, start, level, size, "repair", lambda: "spectral re-alignment")
+        kept = objective(trial, gradient=False).value < objective(record.final, gradient=False).value
+        yield IterationReport("repair", level, n_levels, n_points=size,
+                              message="spectral re-alignment " + ("kept: lower stress" if kept else "dropped: higher stress"))
+        return replaced(record, trial, geodesic) if kept else record
+
+    def replaced(record: LevelRecord, points: SurfacePoints, geodesic) -> LevelRecord:
+        """The level's record with other final points (and their geodesic stress)."""
         final = geodesic(points, gradient=False)
         return LevelRecord(record.source_vertices, record.initial, points, final.value, final.distortion,
                            record.iterations)
@@ -514,15 +541,24 @@ def _solve(problem, options, source_oracle, target_oracle):
         if best is None or rank < best_rank:
             best, best_rank = trial, rank
     records = best
-    repair_at = None if candidates is None else _repair_level(sizes, options)
-    if repair_at is not None and repair_at <= len(records):  # probed past it already
-        repair_at = len(records)
-        records[-1] = yield from repair_level_regions(repair_at, records[-1])
+    # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis
+    repair_at = _first_level(sizes, options.repair_points if options.repair_ratio > 0 else 0)
+    realign_at = _first_level(sizes, options.realign_points if commute is not None else 0)
+    repair_at, realign_at = (None if at is None or candidates is None else max(at, len(records))
+                             for at in (repair_at, realign_at))
+
+    def escape(level: int, record: LevelRecord):
+        if level == repair_at:
+            record = yield from repair_level_regions(level, record)
+        if level == realign_at:
+            record = yield from realign_level(level, record)
+        return record
+
+    records[-1] = yield from escape(len(records), records[-1])
     for level in range(len(records) + 1, n_levels + 1):
         size = sizes[level - 1]
         records.append((yield from optimize_level(level, extend(records[-1], size), size, "optimize")))
-        if level == repair_at:
-            records[-1] = yield from repair_level_regions(level, records[-1])
+        records[-1] = yield from escape(level, records[-1])
 
     final = records[-1]
     dense = None
@@ -540,11 +576,11 @@ def _solve(problem, options, source_oracle, target_oracle):
     )
 
 
-def _repair_level(sizes: list[int], options: GMDSOptions) -> int | None:
-    """The level (1-based) after which outlying regions are re-seated, or None for no repair."""
-    if options.repair_ratio == 0:
+def _first_level(sizes: list[int], points: int) -> int | None:
+    """The first level (1-based, after the coarsest) with at least ``points`` points; None for 0 or none."""
+    if points <= 0:
         return None
-    return next((level for level, size in enumerate(sizes, 1) if level > 1 and size >= options.repair_points), None)
+    return next((level for level, size in enumerate(sizes, 1) if level > 1 and size >= points), None)
 
 
 def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_coarse, w_coarse, options):

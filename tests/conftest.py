@@ -35,3 +35,21 @@ def cylinder():
     from gmds_core.shapes import open_cylinder
 
     return open_cylinder(64, 33, radius=1.0, height=3.0)
+
+
+def sumner_match(kind: str, pose: int, **options):
+    """The automatic match of a sumner pose: (correspondence, target oracle, repair messages)."""
+    from gmds_core import GeodesicOracle, GMDSOptions, GMDSProblem, iter_match, read_mesh
+
+    source = read_mesh(DATA / f"sumner/{kind}-poses/{kind}-reference.obj")
+    target = read_mesh(DATA / f"sumner/{kind}-poses/{kind}-{pose:02d}.obj")
+    oracle = GeodesicOracle(target, "fmm")
+    steps = iter_match(GMDSProblem(source, target), GMDSOptions(**options), target_oracle=oracle)
+    messages = []
+    while True:
+        try:
+            report = next(steps)
+        except StopIteration as done:
+            return done.value, oracle, messages
+        if report.stage == "repair" and report.iteration == 0:
+            messages.append(report.message)

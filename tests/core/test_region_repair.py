@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gmds_core import GeodesicOracle, evaluate_map, iter_match, read_mesh
+from gmds_core import GeodesicOracle, evaluate_map, read_mesh
 from gmds_core.commute_time import commute_time_embedding
 from gmds_core.embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
-from gmds_core.gmds import GMDSOptions, GMDSProblem
 from gmds_core.objective import EmbeddingObjective
 from gmds_core.optimize import minimize
 from gmds_core.region_repair import RepairReport, outlying_regions, region_labels, repair_regions
@@ -16,7 +15,7 @@ from gmds_core.sampling import farthest_point_sampling
 from gmds_core.shapes import humanoid
 from gmds_core.surface_points import SurfacePoints
 
-from ..conftest import DATA, needs_data
+from ..conftest import DATA, needs_data, sumner_match
 
 
 @pytest.fixture(scope="module")
@@ -114,20 +113,11 @@ def _run(steps):
 @pytest.mark.slow
 def test_horse_head_turned_round():
     """horse-09: the coarse levels embed the head back to front (error 0.24 at the nose)."""
-    source = read_mesh(DATA / "sumner/horse-poses/horse-reference.obj")
-    target = read_mesh(DATA / "sumner/horse-poses/horse-09.obj")
-    oracle = GeodesicOracle(target, "fmm")
-    messages = []
-    steps = iter_match(GMDSProblem(source, target), GMDSOptions(), target_oracle=oracle)
-    while True:
-        try:
-            report = next(steps)
-        except StopIteration as done:
-            corr = done.value
-            break
-        if report.stage == "repair" and report.iteration == 0:
-            messages.append(report.message)
+    corr, oracle, messages = sumner_match("horse", 9)
     assert any("re-seated 1" in m for m in messages), messages
     errors = evaluate_map(oracle, corr.target_points, corr.source_vertices).errors
-    assert errors[0] < 0.05  # the nose tip, the first sample
+    source = GeodesicOracle(read_mesh(DATA / "sumner/horse-poses/horse-reference.obj"), "fmm")
+    to_coarse = source.rows(corr.source_vertices[:8])[:, corr.source_vertices].T  # (N, 8)
+    head = region_labels(to_coarse, 8) == 0  # the samples nearest the nose tip
+    assert errors[head].mean() < 0.05  # 0.11 back to front
     assert errors.mean() < 0.025
