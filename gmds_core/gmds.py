@@ -24,7 +24,7 @@ from .objective import EmbeddingObjective
 from .optimize import OPTIMIZERS, minimize
 from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
-from .region_repair import RepairReport, repair_regions
+from .region_repair import repair_regions
 from .spectral_alignment import spectral_realignment
 from .sampling import farthest_point_sampling, level_sizes
 from .surface_points import SurfacePoints
@@ -485,14 +485,13 @@ def _solve(problem, options, source_oracle, target_oracle):
             points, _, _ = yield from descend(objective, start, level, size, "repair", lambda: message[0])
             return points
 
-        outcome = RepairReport()
-        points = yield from repair_regions(
+        outcome = yield from repair_regions(
             objective, record.final, d_source[:size, :size], objective_weights(level, size), coarse,
             candidates, trial_run, ratio=options.repair_ratio, starts=options.repair_starts,
-            neighbours=options.neighbours, report=outcome, on_start=announce,
+            neighbours=options.neighbours, on_start=announce,
         )
         yield IterationReport("repair", level, n_levels, n_points=size, message=outcome.summary())
-        return replaced(record, points, geodesic) if outcome.reseated else record
+        return replaced(record, outcome.points, geodesic) if outcome.reseated else record
 
     def realign_level(level: int, record: LevelRecord):
         """:func:`~gmds_core.spectral_alignment.spectral_realignment` on a level; the record, updated."""

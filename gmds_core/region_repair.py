@@ -14,6 +14,7 @@ level only when its objective is lower.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable, Generator
 
 import numpy as np
@@ -25,7 +26,7 @@ from .optimize import StepReport
 from .surface_points import SurfacePoints
 from .typed import FloatArray, IndexArray
 
-__all__ = ["RepairReport", "outlying_regions", "region_labels", "repair_regions"]
+__all__ = ["RepairOutcome", "outlying_regions", "region_labels", "repair_regions"]
 
 
 def region_labels(source_distances: FloatArray, n_regions: int) -> IndexArray:
@@ -69,20 +70,23 @@ def outlying_regions(point_terms: FloatArray, labels: IndexArray, ratio: float) 
     return regions[bad[np.argsort(-means[bad])]]
 
 
-class RepairReport:
-    """What one call of :func:`repair_regions` did.
+@dataclass(frozen=True)
+class RepairOutcome:
+    """What :func:`repair_regions` did.
 
     Attributes
     ----------
-    outlying : list of int
+    points : SurfacePoints
+        The level's points, with every re-seated region in its new place.
+    outlying : tuple of int
         Regions over the ratio, worst first.
-    reseated : list of int
+    reseated : tuple of int
         Those whose new placement lowered the objective and was kept.
     """
 
-    def __init__(self) -> None:
-        self.outlying: list[int] = []
-        self.reseated: list[int] = []
+    points: SurfacePoints
+    outlying: tuple[int, ...]
+    reseated: tuple[int, ...]
 
     def summary(self) -> str:
         """One line for a progress log; regions are named by their coarse sample, 1-based."""
@@ -104,9 +108,8 @@ def repair_regions(
     ratio: float = 3.0,
     starts: int = 4,
     neighbours: int = 10,
-    report: RepairReport | None = None,
     on_start: Callable[[int, int, int], None] | None = None,
-) -> Generator[StepReport, None, SurfacePoints]:
+) -> Generator[StepReport, None, RepairOutcome]:
     """Re-seat the outlying regions of a level's embedding (see the module notes).
 
     Parameters
@@ -132,22 +135,19 @@ def repair_regions(
         Candidate places tried for each outlying region.
     neighbours : int
         Neighbourhood of eq. (6).
-    report : RepairReport, optional
-        Filled with the outlying and the re-seated regions.
     on_start : callable, optional
         ``on_start(region, start, of)`` before each start, for progress messages.
 
     Returns
     -------
-    SurfacePoints
-        The points, with every region whose re-seating lowered the objective replaced.
+    RepairOutcome
     """
-    report = RepairReport() if report is None else report
     oracle: GeodesicOracle = objective.oracle
     labels = region_labels(source_distances, n_regions)
-    report.outlying = [int(r) for r in outlying_regions(objective.point_terms(points), labels, ratio)]
+    outlying = tuple(int(r) for r in outlying_regions(objective.point_terms(points), labels, ratio))
     current = objective(points, gradient=False).value
-    for region in report.outlying:
+    reseated = []
+    for region in outlying:
         members = np.flatnonzero(labels == region)
         rest = np.flatnonzero(labels != region)
         # distances of the region's coarse sample to the other points, at each candidate
@@ -166,8 +166,8 @@ def repair_regions(
                 best_value, best = value, trial
         if best is not None:
             points, current = best, best_value
-            report.reseated.append(region)
-    return points
+            reseated.append(region)
+    return RepairOutcome(points, outlying, tuple(reseated))
 
 
 def _reseat(oracle, points, members, vertex, source_distances, neighbours) -> SurfacePoints:

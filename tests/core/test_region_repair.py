@@ -10,7 +10,7 @@ from gmds_core.commute_time import commute_time_embedding
 from gmds_core.embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
 from gmds_core.objective import EmbeddingObjective
 from gmds_core.optimize import minimize
-from gmds_core.region_repair import RepairReport, outlying_regions, region_labels, repair_regions
+from gmds_core.region_repair import outlying_regions, region_labels, repair_regions
 from gmds_core.sampling import farthest_point_sampling
 from gmds_core.shapes import humanoid
 from gmds_core.surface_points import SurfacePoints
@@ -84,9 +84,8 @@ def test_a_region_put_on_the_wrong_limb_is_reseated(figure):
     broken = _run(_optimizer(objective, start))
     before = evaluate_map(oracle, broken, samples).mean
     candidates = farthest_point_sampling(oracle, 64, rng=np.random.default_rng(1))
-    outcome = RepairReport()
-    repaired = _run(repair_regions(objective, broken, d, np.ones_like(d), 8, candidates, _optimizer,
-                                   report=outcome))
+    outcome = _run(repair_regions(objective, broken, d, np.ones_like(d), 8, candidates, _optimizer))
+    repaired = outcome.points
     assert region in outcome.outlying
     assert region in outcome.reseated
     assert objective(repaired, gradient=False).value < objective(broken, gradient=False).value
@@ -96,7 +95,7 @@ def test_a_region_put_on_the_wrong_limb_is_reseated(figure):
     # from the optimized truth the bend makes regions outlying too; what the repair promises is a
     # stress no higher, and (the bend is far from isometric) an error that stays small
     optimized = _run(_optimizer(objective, truth))
-    kept = _run(repair_regions(objective, optimized, d, np.ones_like(d), 8, candidates, _optimizer))
+    kept = _run(repair_regions(objective, optimized, d, np.ones_like(d), 8, candidates, _optimizer)).points
     assert objective(kept, gradient=False).value <= objective(optimized, gradient=False).value
     assert evaluate_map(oracle, kept, samples).mean < 0.02
 
