@@ -96,7 +96,7 @@ class GMDSOptions:
         where the objective falls (:mod:`~gmds_core.region_repair`); 0 turns it off. Only
         in the automatic mode: seeds are the user's word on where the coarse points go.
         It turns the horse heads the right way round: horse-03, 07 and 09 from 0.028,
-        0.026 and 0.031 to 0.021, 0.017 and 0.020.
+        0.026 and 0.031 to 0.023, 0.017 and 0.021.
     repair_points, repair_starts : int
     realign_points : int
         After the first level with at least this many points (after the repair when both
@@ -276,7 +276,8 @@ class IterationReport:
     ----------
     stage : str
         ``"geodesics"``, ``"sampling"``, ``"initialization"``, ``"optimize"``, ``"repair"``
-        (trial runs of :mod:`~gmds_core.region_repair`), ``"dense"``.
+        (trials of :mod:`~gmds_core.region_repair` and :mod:`~gmds_core.spectral_alignment`),
+        ``"dense"``.
     level : int
         Current level (1-based; 0 before the first).
     n_levels : int

@@ -52,8 +52,7 @@ def spectral_realignment(
     last = max(min(k, n // 2), 1)
     corners = target_coordinates[target.faces[points.faces]]  # (n, 3, k)
     images = np.einsum("na,nak->nk", points.bary, corners)
-    squared = np.einsum("mk,mk->mk", target_coordinates, target_coordinates).cumsum(axis=1)  # (M, k)
-    vertices = points.nearest_vertices(target)
+    squared = np.cumsum(target_coordinates**2, axis=1)  # (M, k): |t|^2 over the first modes
     for modes in range(min(first_modes, last), last + 1):
         u, _, vt = np.linalg.svd(source_coordinates[:, :modes].T @ images[:, :modes])
         fitted = source_coordinates[:, :modes] @ (u @ vt)  # (n, modes)

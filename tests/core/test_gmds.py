@@ -153,6 +153,10 @@ def test_bad_options_are_refused():
         GMDSOptions(p=0.5)
     with pytest.raises(GMDSError, match="optimizer"):
         GMDSOptions(optimizer="newton")
+    with pytest.raises(GMDSError, match="repair_ratio"):
+        GMDSOptions(repair_ratio=0.5)
+    with pytest.raises(GMDSError, match="realign_points"):
+        GMDSOptions(realign_points=-1)
 
 
 @needs_data
