@@ -1,4 +1,5 @@
-"""The parameters of a run: samples, levels, p, optimizer, iterations, geodesic method, commute term."""
+"""The parameters of a run: samples, levels, p, optimizer, iterations, geodesic method, commute
+term, basin escapes."""
 
 from __future__ import annotations
 
@@ -44,6 +45,12 @@ class ParametersPanel(QWidget):
             "Add the stress of commute-time distances, which poses distort less than long geodesics "
             "(off: the paper's geodesic stress alone; never used with a lip mask)"
         )
+        self.escapes = QCheckBox("re-seat regions, re-align layout")
+        self.escapes.setToolTip(
+            "After the first level of 48 points, put back regions that carry several times the median "
+            "stress and re-align the layout in the commute-time coordinates; each is kept only where the "
+            "stress falls (automatic mode only, the re-alignment with the commute-time stress only)"
+        )
         form = QFormLayout(self)
         form.addRow("Samples", self.samples)
         form.addRow("Levels", self.levels)
@@ -52,6 +59,7 @@ class ParametersPanel(QWidget):
         form.addRow("Iterations / level", self.iterations)
         form.addRow("Geodesics", self.geodesics)
         form.addRow("Global layout", self.commute)
+        form.addRow("Basin escapes", self.escapes)
         self.set_options(self._base)
 
     def set_options(self, options: GMDSOptions) -> None:
@@ -64,6 +72,7 @@ class ParametersPanel(QWidget):
         self.iterations.setValue(options.max_iterations)
         self.geodesics.setCurrentIndex(self.geodesics.findData(options.geodesics))
         self.commute.setChecked(options.uses_commute_time)
+        self.escapes.setChecked(options.uses_basin_escapes)
 
     def options(self) -> GMDSOptions:
         """The options in the form.
@@ -79,7 +88,7 @@ class ParametersPanel(QWidget):
         except ValueError:
             raise GMDSError(f"stress p must be a number >= 1 or 'inf', got {text!r}") from None
         return replace(
-            self._base.with_commute_time(self.commute.isChecked()),
+            self._base.with_commute_time(self.commute.isChecked()).with_basin_escapes(self.escapes.isChecked()),
             n_samples=self.samples.value(),
             levels=self.levels.value(),
             p=p,

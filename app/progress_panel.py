@@ -57,6 +57,7 @@ class ProgressPanel(QWidget):
         layout.addWidget(self.plot, 2)
         self._max_iterations = 100
         self._started = 0.0
+        self._last_message = ""
 
     def log(self, text: str) -> None:
         """Append a time-stamped line to the log."""
@@ -69,6 +70,7 @@ class ProgressPanel(QWidget):
     def start(self, max_iterations: int, what: str) -> None:
         """A job starts."""
         self._max_iterations = max_iterations
+        self._last_message = ""
         self._started = time.perf_counter()
         self.bar.setValue(0)
         self.bar.setFormat(f"{what}: starting")
@@ -79,8 +81,9 @@ class ProgressPanel(QWidget):
         """Show progress reports (all go to the plot, the last to the bar)."""
         for report in reports:
             self.plot.add_report(report)
-            if report.message:
+            if report.message and report.message != self._last_message:  # a trial's steps share one
                 self.log(report.message)
+            self._last_message = report.message
         report = reports[-1]
         self.bar.setValue(round(1000 * progress_fraction(report, self._max_iterations)))
         if report.n_levels:

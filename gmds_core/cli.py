@@ -89,7 +89,7 @@ def _cmd_match(args) -> int:
         n_samples=args.samples, levels=args.levels, p=args.p, optimizer=args.optimizer,
         max_iterations=args.iterations, geodesics=args.geodesics, dense=args.dense, seed=args.seed,
         mask_criterion=args.mask_criterion,
-    ).with_commute_time(not args.geodesic_stress_only)
+    ).with_commute_time(not args.geodesic_stress_only).with_basin_escapes(not args.no_basin_escapes)
     problem = GMDSProblem(source, target, mask, *seeds)
     start = time.perf_counter()
     corr = _run_match(problem, options, sys.stderr)
@@ -174,6 +174,8 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--dense", action="store_true", help="also map every source vertex")
     m.add_argument("--geodesic-stress-only", action="store_true",
                    help="the paper's objective alone, without the commute-time stress")
+    m.add_argument("--no-basin-escapes", action="store_true",
+                   help="skip the region re-seating and the spectral re-alignment (automatic mode)")
     m.add_argument("--seed", type=int, default=0, help="random seed")
     m.add_argument("--largest-component", action="store_true", help="keep only the largest connected piece")
     m.set_defaults(run=_cmd_match)

@@ -183,6 +183,19 @@ class GMDSOptions:
         weights = GMDSOptions() if on else GMDSOptions(commute_weight=0.0, commute_weight_coarse=0.0)
         return replace(self, commute_weight=weights.commute_weight, commute_weight_coarse=weights.commute_weight_coarse)
 
+    @property
+    def uses_basin_escapes(self) -> bool:
+        """Whether the region re-seating or the spectral re-alignment runs (automatic mode)."""
+        return self.repair_ratio > 0 or self.realign_points > 0
+
+    def with_basin_escapes(self, on: bool) -> GMDSOptions:
+        """These options with both basin escapes off, or on: kept as they are when already on,
+        else the defaults."""
+        if on == self.uses_basin_escapes:
+            return self
+        source = GMDSOptions() if on else GMDSOptions(repair_ratio=0.0, realign_points=0)
+        return replace(self, repair_ratio=source.repair_ratio, realign_points=source.realign_points)
+
     def commute_weight_at(self, fraction: float) -> float:
         """Weight of the commute-time stress at ``fraction`` of the way from the coarsest level (0)
         to the finest (1): geometric between the two weights, linear when one of them is 0."""

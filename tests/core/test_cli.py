@@ -59,14 +59,21 @@ def test_bad_arguments_end_with_one_line_and_nonzero_exit(demo, tmp_path, capsys
     assert message in err[-1] and err[-1].startswith("gmds: error:")
 
 
-def test_geodesic_stress_only_gives_the_papers_objective(demo, tmp_path):
+@pytest.mark.parametrize("flag, samples, levels, off", [
+    # the paper's objective alone
+    ("--geodesic-stress-only", 30, 2, dict(commute_weight=0.0, commute_weight_coarse=0.0)),
+    # 60 samples in 3 levels: the last has 60 points, so both escapes would run there
+    ("--no-basin-escapes", 60, 3, dict(repair_ratio=0.0, realign_points=0)),
+])
+def test_switch_flags_match_the_options(demo, tmp_path, flag, samples, levels, off):
     from gmds_core import match, read_mesh
 
     src, tgt = demo
-    out = tmp_path / "paper.npz"
-    args = ["match", str(src), str(tgt), "-o", str(out), "--samples", "30", "--levels", "2", "--geodesic-stress-only"]
+    out = tmp_path / "switched.npz"
+    args = ["match", str(src), str(tgt), "-o", str(out), "--samples", str(samples), "--levels", str(levels), flag]
     assert main(args) == 0
-    paper = match(read_mesh(src), read_mesh(tgt), n_samples=30, levels=2, commute_weight=0.0, commute_weight_coarse=0.0)
+    expected = match(read_mesh(src), read_mesh(tgt), n_samples=samples, levels=levels, **off)
     data = np.load(out)
-    np.testing.assert_array_equal(data["target_faces"], paper.target_points.faces)
-    np.testing.assert_allclose(data["target_barycentric"], paper.target_points.bary)
+    np.testing.assert_array_equal(data["target_faces"], expected.target_points.faces)
+    np.testing.assert_allclose(data["target_barycentric"], expected.target_points.bary)
+

@@ -8,6 +8,7 @@ import pytest
 from gmds_core import GeodesicOracle, evaluate_map, read_mesh
 from gmds_core.commute_time import commute_time_embedding
 from gmds_core.embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
+from gmds_core.gmds import GMDSOptions
 from gmds_core.objective import EmbeddingObjective
 from gmds_core.optimize import minimize
 from gmds_core.region_repair import outlying_regions, region_labels, repair_regions
@@ -63,6 +64,14 @@ def test_regions_and_outliers():
     assert outlying_regions(np.array([1.0, 1.0, 9.0, 7.0, 30.0, 20.0, 1.0, 1.2]), five, 3.0).tolist() == [2, 1]
     assert outlying_regions(np.array([1.0, 1.0, 2.0, 2.0, 1.5, 1.5]), three, 3.0).size == 0
     assert outlying_regions(np.zeros(6), three, 3.0).size == 0
+
+
+def test_options_switch_both_escapes():
+    off = GMDSOptions().with_basin_escapes(False)
+    assert not off.uses_basin_escapes and (off.repair_ratio, off.realign_points) == (0.0, 0)
+    assert off.with_basin_escapes(True) == GMDSOptions()
+    custom = GMDSOptions(repair_ratio=5.0)
+    assert custom.with_basin_escapes(True) is custom
 
 
 def _optimizer(objective, start):

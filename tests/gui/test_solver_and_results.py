@@ -6,6 +6,7 @@ import itertools
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from PySide6.QtCore import QPoint
 
 from app.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
@@ -161,14 +162,35 @@ def test_worker_failure_shows_a_dialog_and_the_app_keeps_working(qtbot, window):
     assert doc.result is not None and not np.isin(doc.result.source_vertices, np.arange(50)).any()
 
 
-def test_commute_term_checkbox_sets_the_options(window):
+@pytest.mark.parametrize("box, fields", [
+    ("commute", ("commute_weight", "commute_weight_coarse")),
+    ("escapes", ("repair_ratio", "realign_points")),
+])
+def test_switch_checkboxes_set_the_options(window, box, fields):
     params = window.params
-    assert params.commute.isChecked()
-    params.commute.setChecked(False)
+    checkbox = getattr(params, box)
+    assert checkbox.isChecked()
+    checkbox.setChecked(False)
     off = params.options()
-    assert (off.commute_weight, off.commute_weight_coarse) == (0.0, 0.0)
+    assert all(getattr(off, f) == 0 for f in fields)
     params.set_options(off)
-    assert not params.commute.isChecked()
-    params.commute.setChecked(True)
+    assert not checkbox.isChecked()
+    checkbox.setChecked(True)
     on = params.options()
-    assert on.commute_weight == GMDSOptions().commute_weight and on.commute_weight_coarse == GMDSOptions().commute_weight_coarse
+    assert all(getattr(on, f) == getattr(GMDSOptions(), f) for f in fields)
+
+
+def test_progress_log_keeps_one_line_per_message(window):
+    from gmds_core.gmds import IterationReport
+
+    progress = window.progress
+    progress.start(100, "solve")
+    before = progress.log_text().count("spectral re-alignment")
+    trial = [IterationReport("repair", 4, 4, i, 1.0 / i, 0.1, 0.01, 60, message="spectral re-alignment")
+             for i in range(1, 30)]
+    progress.add_reports(trial[:10])
+    progress.add_reports(trial[10:])
+    progress.add_reports([IterationReport("repair", 4, 4, n_points=60, message="spectral re-alignment kept: lower stress")])
+    text = progress.log_text()
+    assert text.count("spectral re-alignment") - before == 2  # the trial's line and the outcome's
+    assert "spectral re-alignment kept: lower stress" in text
