@@ -79,5 +79,5 @@ def test_soak_matches_cancels_and_round_trips_stay_flat(tmp_path, figures):
         one_round(i)
     page_mib = os.sysconf("SC_PAGE_SIZE") / 1024**2
     assert (_rss_pages() - rss) * page_mib < 40, "resident memory grew"
-    assert _open_files() == files
+    assert _open_files() <= files  # no leak; an earlier test's descriptor may close meanwhile (24 -> 22 once)
     assert [p.name for p in tmp_path.iterdir()] == ["soak.npz"]
