@@ -486,10 +486,9 @@ def _solve(problem, options, source_oracle, target_oracle):
         )
         return record.final.concat(new)
 
-    def repair_level_regions(level: int, record: LevelRecord):
+    def repair_level_regions(level: int, record: LevelRecord, objective, geodesic):
         """:func:`~gmds_core.region_repair.repair_regions` on a level; the record, updated."""
         size = len(record.source_vertices)
-        objective, geodesic = level_objective(level, record.initial, size)
         message = [""]
 
         def announce(region, start, of):
@@ -507,10 +506,9 @@ def _solve(problem, options, source_oracle, target_oracle):
         yield IterationReport("repair", level, n_levels, n_points=size, message=outcome.summary())
         return replaced(record, outcome.points, geodesic) if outcome.reseated else record
 
-    def realign_level(level: int, record: LevelRecord):
+    def realign_level(level: int, record: LevelRecord, objective, geodesic):
         """:func:`~gmds_core.spectral_alignment.spectral_realignment` on a level; the record, updated."""
         size = len(record.source_vertices)
-        objective, geodesic = level_objective(level, record.initial, size)
         target_coordinates, _, source_coordinates = commute
         vertices = spectral_realignment(source_coordinates[:size], target_coordinates, target, record.final)
         start = SurfacePoints.from_vertices(target, vertices)
@@ -561,10 +559,14 @@ def _solve(problem, options, source_oracle, target_oracle):
                              for at in (repair_at, realign_at))
 
     def escape(level: int, record: LevelRecord):
+        if level not in (repair_at, realign_at):
+            return record
+        # the level's own objective: built as optimize_level built it (same start, same scale)
+        objective, geodesic = level_objective(level, record.initial, len(record.source_vertices))
         if level == repair_at:
-            record = yield from repair_level_regions(level, record)
+            record = yield from repair_level_regions(level, record, objective, geodesic)
         if level == realign_at:
-            record = yield from realign_level(level, record)
+            record = yield from realign_level(level, record, objective, geodesic)
         return record
 
     records[-1] = yield from escape(len(records), records[-1])

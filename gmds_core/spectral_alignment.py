@@ -16,6 +16,7 @@ import numpy as np
 
 from .mesh import TriMesh
 from .surface_points import SurfacePoints
+from .texture_transfer import carry_values
 from .typed import FloatArray, IndexArray
 
 __all__ = ["spectral_realignment"]
@@ -50,8 +51,7 @@ def spectral_realignment(
     """
     n, k = source_coordinates.shape
     last = max(min(k, n // 2), 1)
-    corners = target_coordinates[target.faces[points.faces]]  # (n, 3, k)
-    images = np.einsum("na,nak->nk", points.bary, corners)
+    images = carry_values(target, points, target_coordinates)  # (n, k)
     squared = np.cumsum(target_coordinates**2, axis=1)  # (M, k): |t|^2 over the first modes
     for modes in range(min(first_modes, last), last + 1):
         u, _, vt = np.linalg.svd(source_coordinates[:, :modes].T @ images[:, :modes])
