@@ -13,11 +13,12 @@ import numpy as np
 from .calculus_commands import add_calculus_commands
 from .correspondence import load_correspondence
 from .errors import GMDSError
-from .evaluation import evaluate_map
+from .evaluation import evaluate_map, evaluate_truth
 from .geodesics import GEODESIC_METHODS, GeodesicOracle
 from .gmds import GMDSOptions, GMDSProblem, iter_match
+from .ground_truth import GroundTruth, read_ground_truth, read_symmetry, read_template_truth
 from .optimize import OPTIMIZERS
-from .vertex_files import parse_seeds, read_mask, read_vertex_ids
+from .vertex_files import parse_seeds, read_mask
 
 __all__ = ["main"]
 
@@ -43,16 +44,21 @@ def _check_output(path: str | Path) -> Path:
     return p
 
 
-def _read_truth(spec: str, corr, n_source: int, n_target: int) -> np.ndarray:
-    if spec == "identity":
-        return corr.source_vertices
-    p = Path(spec)
-    if not p.is_file():
-        raise GMDSError(f"--gt {spec}: give 'identity' or a file of 0-based target ids, one per source vertex")
-    truth = read_vertex_ids(p, "ground-truth", n_target, "the target")
-    if len(truth) != n_source:
-        raise GMDSError(f"{p}: {len(truth)} lines but the source has {n_source} vertices")
-    return truth[corr.source_vertices]
+def _read_truth(args, source, target) -> GroundTruth:
+    """The ground truth the evaluate flags name, with its mirrors when a symmetry is given."""
+    if args.gt_sym and not args.gt_vts:
+        raise GMDSError("--gt-sym gives the target's mirrored template points: use it with --gt-vts")
+    if args.gt_sym and args.symmetry:
+        raise GMDSError("give the mirror once: --gt-sym TARGET.sym.vts (template points) or --symmetry FILE.sym")
+    if args.gt_vts:
+        if args.one_based:
+            raise GMDSError("--one-based is for --gt FILE; .vts files are always read as 1-based")
+        truth = read_template_truth(*args.gt_vts, source, target, args.gt_sym)
+    else:
+        truth = read_ground_truth(args.gt or "identity", source, target, args.one_based)
+    if args.symmetry:
+        truth = truth.with_symmetry(read_symmetry(args.symmetry, target), f"{truth.description}, {args.symmetry}")
+    return truth
 
 
 def _run_match(problem, options, stream):
@@ -112,17 +118,19 @@ def _cmd_evaluate(args) -> int:
     if corr.target_points.faces.max() >= target.n_faces:
         raise GMDSError(f"{args.result} refers to target faces beyond {target.name}'s {target.n_faces}: "
                         "was it matched into another target?")
-    truth = _read_truth(args.gt, corr, source.n_vertices, target.n_vertices)
-    if truth.max() >= target.n_vertices:
-        raise GMDSError(f"ground truth refers to target vertices beyond {target.name}'s {target.n_vertices}")
-    symmetry = None
-    if args.symmetry:
-        symmetry = read_vertex_ids(args.symmetry, "symmetry", target.n_vertices, "the target")
-        if len(symmetry) != target.n_vertices:
-            raise GMDSError(f"{args.symmetry}: {len(symmetry)} lines but the target has {target.n_vertices} vertices")
+    dense = corr.dense
+    if dense is not None and len(dense) != source.n_vertices:
+        raise GMDSError(f"{args.result}: its dense map has {len(dense)} points but {source.name} has "
+                        f"{source.n_vertices} vertices: was it matched from another source?")
+    if dense is not None and len(dense) and dense.faces.max() >= target.n_faces:
+        raise GMDSError(f"{args.result}: its dense map refers to target faces beyond {target.name}'s "
+                        f"{target.n_faces}: was it matched into another target?")
+    truth = _read_truth(args, source, target)
     oracle = GeodesicOracle(target, args.geodesics)
-    report = evaluate_map(oracle, corr.target_points, truth, symmetry)
-    print(f"{len(truth)} samples")
+    report = evaluate_truth(oracle, truth, dense, corr.source_vertices, corr.target_points)
+    where = "source vertices through the dense map" if dense is not None else "samples"
+    print(f"ground truth: {truth.description}")
+    print(f"{len(report.errors)} points scored ({where})")
     print("\n".join(report.lines()))
     return 0
 
@@ -184,8 +192,16 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("result")
     e.add_argument("source")
     e.add_argument("target")
-    e.add_argument("--gt", default="identity", help="'identity' or a file: line i = target vertex of source vertex i")
-    e.add_argument("--symmetry", help="file: line i = left/right mirror vertex of target vertex i")
+    truth = e.add_mutually_exclusive_group()
+    truth.add_argument("--gt", metavar="identity|FILE",
+                       help="'identity' (the default) or a vertex map (.map, .txt): line i = target vertex of "
+                            "source vertex i, 0-based unless --one-based")
+    truth.add_argument("--gt-vts", nargs=2, metavar=("SOURCE.vts", "TARGET.vts"),
+                       help="template points (1-based): line k of each = the mesh's vertex at template point k")
+    e.add_argument("--one-based", action="store_true", help="the --gt file's ids count from 1")
+    e.add_argument("--gt-sym", metavar="TARGET.sym.vts", help="with --gt-vts: the target's mirrored template points")
+    e.add_argument("--symmetry", metavar="FILE.sym",
+                   help="file: line i = left/right mirror vertex of target vertex i (0-based)")
     e.add_argument("--geodesics", choices=GEODESIC_METHODS, default="fmm")
     e.set_defaults(run=_cmd_evaluate)
 
