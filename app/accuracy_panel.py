@@ -40,5 +40,7 @@ class AccuracyPanel(QWidget):
             self.plot.clear()
         else:
             report = analysis.error_report
-            self.summary.setText(f"ground truth: {spec}\n" + "\n".join(report.lines()))
+            n = len(analysis.errors)
+            where = f"at the {n} samples" if analysis.errors_at_samples else f"at {n} template points (dense map)"
+            self.summary.setText(f"ground truth: {spec}, errors {where}\n" + "\n".join(report.lines()))
             self.plot.set_data(*error_curve(analysis.errors))

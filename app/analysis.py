@@ -11,16 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gmds_core import (
-    Correspondence,
-    ErrorReport,
-    GeodesicOracle,
-    IterationReport,
-    SurfacePoints,
-    evaluate_map,
-)
+from gmds_core import Correspondence, ErrorReport, GeodesicOracle, IterationReport, SurfacePoints
 from gmds_core.dense_map import dense_map
 from gmds_core.distance_interpolation import pair_distances, vertex_point_distances
+from gmds_core.evaluation import evaluate_truth
+from gmds_core.ground_truth import GroundTruth
 
 __all__ = ["Analysis", "ERROR_CURVE_MAX", "analyse", "error_curve", "per_point_distortion"]
 
@@ -43,9 +38,16 @@ class Analysis:
     distortion : (N,) float
         Per-point RMS residual ``|d_S - d_Q|`` over the point's weighted pairs, divided by
         the square root of the target's area.
-    errors : (N,) float or None
-        Geodesic error of each point against ground truth / sqrt(target area).
+    errors : (K,) float or None
+        Geodesic error against ground truth / sqrt(target area): of each of the N samples when
+        the truth covers them (a vertex map, the identity), else of each of the truth's K
+        points (template points) through the dense map.
     error_report : ErrorReport or None
+        Its ``source_vertices`` name the source vertex of each error.
+    truth : GroundTruth or None
+        The ground truth the errors were computed against.
+    errors_at_samples : bool
+        Whether ``errors`` belong to the samples (else to the truth's points).
     """
 
     source_labels: np.ndarray
@@ -54,6 +56,8 @@ class Analysis:
     distortion: np.ndarray
     errors: np.ndarray | None = None
     error_report: ErrorReport | None = None
+    truth: GroundTruth | None = None
+    errors_at_samples: bool = True
 
 
 def per_point_distortion(
@@ -100,7 +104,7 @@ def analyse(
     corr: Correspondence,
     source_oracle: GeodesicOracle,
     target_oracle: GeodesicOracle,
-    truth: np.ndarray | None = None,
+    truth: GroundTruth | None = None,
     neighbours: int = 10,
 ) -> Generator[IterationReport, None, Analysis]:
     """Compute the :class:`Analysis` of a correspondence, yielding between stages.
@@ -110,8 +114,9 @@ def analyse(
     corr : Correspondence
     source_oracle, target_oracle : GeodesicOracle
         Oracles of the source and target meshes (their caches are reused and grown).
-    truth : (M_s,) int, optional
-        True target vertex of every source vertex.
+    truth : GroundTruth, optional
+        Scored at the samples when it covers them all, else at its own points through the
+        dense map.
     neighbours : int
         Neighbourhood of eq. (6) when the dense map has to be computed here.
 
@@ -139,8 +144,13 @@ def analyse(
         yield IterationReport("analysis", n_points=n, message="dense map of every source vertex")
         dense = dense_map(source_rows, target_oracle, points, neighbours=neighbours)
     errors = report = None
+    at_samples = True
     if truth is not None:
         yield IterationReport("analysis", n_points=n, message="geodesic error against ground truth")
-        report = evaluate_map(target_oracle, points, np.asarray(truth)[samples])
+        at_samples = truth.covers(samples)
+        if at_samples:
+            report = evaluate_truth(target_oracle, truth, None, samples, points)
+        else:
+            report = evaluate_truth(target_oracle, truth, dense)
         errors = report.errors
-    return Analysis(source_labels, target_labels, dense, distortion, errors, report)
+    return Analysis(source_labels, target_labels, dense, distortion, errors, report, truth, at_samples)

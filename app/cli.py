@@ -18,7 +18,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--seeds", help="seed pairs as SRC_IDS:TGT_IDS, e.g. 12,40,77:3,99,150")
     parser.add_argument("--mask", help="source mask: vertex ids one a line, or a .npy bool array")
     parser.add_argument("--session", help="open a saved session (.gmds)")
-    parser.add_argument("--gt", help="ground truth: 'identity' or a file of target ids per source vertex")
+    parser.add_argument("--gt", help="ground truth: 'identity' or a vertex map (.map, .txt): line i = 0-based "
+                        "target vertex of source vertex i (template points: Solve > Ground Truth from File)")
     parser.add_argument("--samples", type=int, help="samples at the finest level")
     parser.add_argument("--levels", type=int, help="multiresolution levels")
     parser.add_argument(

@@ -128,12 +128,29 @@ class CorrespondenceView(QObject):
             self.message.emit("error view: choose a ground truth (Solve > Ground truth)")
             return plain, ""
         hi = max(float(np.quantile(analysis.errors, 0.95)), 1e-3)
-        rgb, lo, hi = scalar_colours(analysis.errors, 0.0, hi, cmap="inferno")
         mean = analysis.error_report.mean
+        legend = f"geodesic error / sqrt(area): 0 (dark) .. {hi:.3g} (bright); mean {mean:.4f}"
+        if not analysis.errors_at_samples:
+            return self._template_error_colours(analysis, hi), legend + " at the template points (grey: none)"
+        rgb, lo, hi = scalar_colours(analysis.errors, 0.0, hi, cmap="inferno")
         return {
             "source": rgb[src_lab],
             "target": rgb[tgt_lab],
-        }, f"geodesic error / sqrt(area): 0 (dark) .. {hi:.3g} (bright); mean {mean:.4f}"
+        }, legend
+
+    def _template_error_colours(self, analysis, hi: float) -> dict[str, np.ndarray]:
+        """Errors known only at template points: those vertices coloured, the others grey.
+
+        A source vertex shows the error of its template point through the dense map, its true
+        target vertex the same error; a vertex at several template points shows the largest.
+        """
+        report, truth = analysis.error_report, analysis.truth
+        colours = {}
+        for role, vertices in (("source", report.source_vertices), ("target", truth.target_vertices)):
+            values = np.full(self._doc.mesh(role).n_vertices, np.nan)
+            np.fmax.at(values, vertices, analysis.errors)
+            colours[role] = scalar_colours(values, 0.0, hi, cmap="inferno")[0]
+        return colours
 
     def refresh(self) -> None:
         """Recompute and apply both views' colours."""

@@ -12,9 +12,11 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 
 from gmds_core import Correspondence, GMDSError, GMDSOptions, GMDSProblem, IterationReport, TriMesh
+from gmds_core.ground_truth import GroundTruth, read_ground_truth, read_template_truth
 
 from .analysis import Analysis
 from .seeds import SeedPairs
+from .truth_spec import TruthSpec
 
 __all__ = ["ROLES", "Document", "read_truth"]
 
@@ -23,43 +25,29 @@ ROLES = ("source", "target")
 MIN_SEEDS = 3
 
 
-def read_truth(spec: str, source: TriMesh, target: TriMesh) -> np.ndarray:
-    """Ground truth: the true target vertex of every source vertex.
+def read_truth(spec: TruthSpec | str | dict, source: TriMesh, target: TriMesh) -> GroundTruth:
+    """Read a ground-truth choice with the core readers (:mod:`gmds_core.ground_truth`).
 
     Parameters
     ----------
-    spec : str
-        ``"identity"`` (same vertex order) or a text file whose line i is the 0-based
-        target vertex of source vertex i.
+    spec : TruthSpec, str or dict
+        A :class:`~app.truth_spec.TruthSpec`, ``"identity"``, a vertex map's path, or a
+        session's stored choice.
 
     Returns
     -------
-    (M_s,) int
+    GroundTruth
 
     Raises
     ------
     GMDSError
-        Unreadable file, wrong line count, or ids outside the target.
+        Identity for meshes of different vertex counts, or a file that is missing or bad
+        (the message names it).
     """
-    if spec == "identity":
-        if source.n_vertices > target.n_vertices:
-            raise GMDSError(
-                f"identity ground truth needs as many target vertices as source vertices "
-                f"({target.n_vertices} < {source.n_vertices})"
-            )
-        return np.arange(source.n_vertices)
-    path = Path(spec)
-    if not path.is_file():
-        raise GMDSError(f"{path}: no such ground-truth file")
-    try:
-        truth = np.loadtxt(path, dtype=np.int64, ndmin=1)
-    except ValueError:
-        raise GMDSError(f"{path}: a ground-truth file holds one 0-based target vertex id a line") from None
-    if len(truth) != source.n_vertices:
-        raise GMDSError(f"{path}: {len(truth)} lines but the source has {source.n_vertices} vertices")
-    if truth.min() < 0 or truth.max() >= target.n_vertices:
-        raise GMDSError(f"{path}: ids must lie in 0..{target.n_vertices - 1} (the target's vertices)")
-    return truth
+    spec = TruthSpec.parse(spec)
+    if spec.kind == "vts":
+        return read_template_truth(*spec.paths[:2], source, target, spec.paths[2] if len(spec.paths) == 3 else None)
+    return read_ground_truth(spec.paths[0] if spec.paths else "identity", source, target, spec.one_based)
 
 
 class Document(QObject):
@@ -102,8 +90,8 @@ class Document(QObject):
         self._analysis: Analysis | None = None
         self._result_partial = False
         self._live: IterationReport | None = None
-        self._truth: np.ndarray | None = None
-        self._truth_spec: str | None = None
+        self._truth: GroundTruth | None = None
+        self._truth_spec: TruthSpec | None = None
 
     # ---------------------------------------------------------------- meshes
     def mesh(self, role: str) -> TriMesh | None:
@@ -132,7 +120,8 @@ class Document(QObject):
 
     def _guess_truth(self) -> None:
         source, target = self._meshes["source"], self._meshes["target"]
-        if source is not None and target is not None and np.array_equal(source.faces, target.faces):
+        if (source is not None and target is not None and source.n_vertices == target.n_vertices
+                and np.array_equal(source.faces, target.faces)):
             self.set_truth("identity")  # one face list: poses of one mesh, so vertex i is vertex i
         else:
             self.truth_changed.emit()
@@ -262,23 +251,24 @@ class Document(QObject):
 
     # ----------------------------------------------------------------- truth
     @property
-    def truth(self) -> np.ndarray | None:
-        """(M_s,) int: the true target vertex of every source vertex, or None."""
+    def truth(self) -> GroundTruth | None:
+        """The ground truth read from :attr:`truth_spec`, or None."""
         return self._truth
 
     @property
-    def truth_spec(self) -> str | None:
-        """``"identity"``, a file path, or None."""
+    def truth_spec(self) -> TruthSpec | None:
+        """The ground-truth choice (identity, a vertex map, template points), or None."""
         return self._truth_spec
 
-    def set_truth(self, spec: str | None) -> None:
-        """Use ground truth (``"identity"`` or a file), or none."""
+    def set_truth(self, spec: TruthSpec | str | dict | None) -> None:
+        """Use a ground truth (a :class:`TruthSpec`, ``"identity"`` or a vertex map's path), or none."""
         if spec is None:
             self._truth, self._truth_spec = None, None
         else:
             source, target = self._meshes["source"], self._meshes["target"]
             if source is None or target is None:
                 raise GMDSError("open both meshes before choosing a ground truth")
+            spec = TruthSpec.parse(spec)
             self._truth, self._truth_spec = read_truth(spec, source, target), spec
         self.truth_changed.emit()
 

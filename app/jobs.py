@@ -17,6 +17,7 @@ from gmds_core import (
     TriMesh,
     iter_match,
 )
+from gmds_core.ground_truth import GroundTruth
 
 from .analysis import Analysis, analyse
 
@@ -78,7 +79,7 @@ class AnalysisJob:
         meshes: tuple[TriMesh, TriMesh],
         options: GMDSOptions,
         oracles: OracleCache,
-        truth: np.ndarray | None,
+        truth: GroundTruth | None,
     ) -> None:
         self.correspondence = correspondence
         self.analysis: Analysis | None = None
@@ -111,7 +112,7 @@ class SolveJob:
     kind = "solve"
 
     def __init__(
-        self, problem: GMDSProblem, options: GMDSOptions, oracles: OracleCache, truth: np.ndarray | None
+        self, problem: GMDSProblem, options: GMDSOptions, oracles: OracleCache, truth: GroundTruth | None
     ) -> None:
         self.problem = problem
         self.options = options

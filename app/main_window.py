@@ -45,6 +45,8 @@ from .recent_files import RecentFiles
 from .seed_tool import SeedTool
 from .session import SESSION_SUFFIX, Session, read_session, write_session
 from .solver_worker import JobRunner
+from .truth_dialog import ask_truth_spec
+from .truth_spec import TruthSpec
 from .unsaved import ChangeTracker
 
 __all__ = ["TOOLS", "MainWindow"]
@@ -627,8 +629,8 @@ class MainWindow(QMainWindow):
             self.save_mask(path)
 
     # ----------------------------------------------------------------- truth
-    def set_truth(self, spec: str | None) -> bool:
-        """Use ground truth (``"identity"``, a file) or none."""
+    def set_truth(self, spec: TruthSpec | str | None) -> bool:
+        """Use a ground truth (a :class:`TruthSpec`, ``"identity"``, a vertex map's path) or none."""
         try:
             self.document.set_truth(spec)
         except GMDSError as exc:
@@ -638,22 +640,21 @@ class MainWindow(QMainWindow):
         return True
 
     def _ask_truth_file(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(
-            self, "Ground truth: target vertex per source vertex", "", "Text (*.txt);;All files (*)"
-        )
-        if path:
-            self.set_truth(path)
+        doc = self.document
+        spec = ask_truth_spec(self, doc.path("source"), doc.path("target"), self.progress.log)
+        if spec is not None:
+            self.set_truth(spec)
         else:
             self._on_truth_changed()
 
     def _on_truth_changed(self) -> None:
         spec = self.document.truth_spec
-        name = "truth_none" if spec is None else "truth_identity" if spec == "identity" else "truth_file"
+        name = "truth_none" if spec is None else "truth_identity" if spec.kind == "identity" else "truth_file"
         self.actions[name].setChecked(True)
         if spec is not None:
             self.progress.log(f"ground truth: {spec}")
         result, analysis = self.document.result, self.document.analysis
-        if result is not None and analysis is not None and (analysis.errors is None) != (spec is None):
+        if result is not None and analysis is not None and analysis.truth is not self.document.truth:
             self.analyse_result()
 
     # ----------------------------------------------------------------- solve
@@ -796,7 +797,7 @@ class MainWindow(QMainWindow):
             mask=None if doc.mask is None else np.array(doc.mask),
             options=options,
             result=doc.result,
-            truth=doc.truth_spec,
+            truth=None if doc.truth_spec is None else doc.truth_spec.to_meta(),
             colour_mode=self.colours.mode,
         )
 

@@ -40,8 +40,9 @@ class Session:
     mask : (M_s,) bool or None
     options : GMDSOptions
     result : Correspondence or None
-    truth : str or None
-        ``"identity"`` or a ground-truth file path.
+    truth : str, dict or None
+        The ground-truth choice as :meth:`app.truth_spec.TruthSpec.to_meta` writes it:
+        ``"identity"``, a 0-based vertex map's path, or a dict (1-based maps, template points).
     colour_mode : str
     """
 
@@ -51,7 +52,7 @@ class Session:
     mask: np.ndarray | None = None
     options: GMDSOptions = field(default_factory=GMDSOptions)
     result: Correspondence | None = None
-    truth: str | None = None
+    truth: str | dict | None = None
     colour_mode: str = "shape"
 
 

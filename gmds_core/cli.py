@@ -8,8 +8,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 from .calculus_commands import add_calculus_commands
 from .correspondence import load_correspondence
 from .errors import GMDSError

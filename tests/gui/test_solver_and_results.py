@@ -79,7 +79,7 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     assert colours[corr.source_vertices[worst]][0] > 200  # the most distorted patch is yellow (viridis top)
 
     # error against the (identity) ground truth: colour map, summary and curve
-    assert doc.truth_spec == "identity" and analysis.errors is not None
+    assert str(doc.truth_spec) == "identity" and analysis.errors is not None
     window.set_colour_mode("error")
     assert "mean geodesic error" in window.accuracy.summary.text()
     t, share = window.accuracy.plot.data
