@@ -30,7 +30,24 @@ _LOCK = threading.Lock()
 _DENSE_UP_TO = 600
 
 
+_EIGEN_CACHE: weakref.WeakKeyDictionary[TriMesh, dict[int, tuple[FloatArray, FloatArray]]] = weakref.WeakKeyDictionary()
+
+
 def laplacian_eigenpairs(mesh: TriMesh, count: int) -> tuple[FloatArray, FloatArray]:
+    """:func:`compute_laplacian_eigenpairs`, cached for as long as the mesh lives (read-only arrays)."""
+    with _LOCK:
+        cached = _EIGEN_CACHE.get(mesh, {}).get(count)
+    if cached is not None:
+        return cached
+    values, vectors = compute_laplacian_eigenpairs(mesh, count)
+    values.setflags(write=False)
+    vectors.setflags(write=False)
+    with _LOCK:
+        _EIGEN_CACHE.setdefault(mesh, {})[count] = (values, vectors)
+    return values, vectors
+
+
+def compute_laplacian_eigenpairs(mesh: TriMesh, count: int) -> tuple[FloatArray, FloatArray]:
     """Smallest eigenpairs of the cotangent Laplacian with lumped mass (Neumann on boundaries).
 
     Parameters

@@ -24,6 +24,7 @@ from .objective import EmbeddingObjective
 from .optimize import OPTIMIZERS, minimize
 from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
+from .refine import iter_refine
 from .region_repair import repair_regions
 from .spectral_alignment import spectral_realignment
 from .sampling import farthest_point_sampling, level_sizes
@@ -111,6 +112,10 @@ class GMDSOptions:
         the full surface, or (when only the cropped one is trusted) the boundary test.
     dense : bool
         Also map every source vertex.
+    refine : bool
+        Refine the map of every source vertex in the Laplacian eigenbases after eq. (6)
+        (:mod:`~gmds_core.refine`, ZoomOut-style spectral upsampling from the GMDS map);
+        only with ``dense``.
     seed : int
         Seed of the random generator (start of the farthest point sampling).
     gamma, beta : float
@@ -140,6 +145,7 @@ class GMDSOptions:
     realign_points: int = 48
     mask_criterion: str = "full"
     dense: bool = False
+    refine: bool = True
     seed: int = 0
     gamma: float = 0.3
     beta: float = 0.5
@@ -290,7 +296,7 @@ class IterationReport:
     stage : str
         ``"geodesics"``, ``"sampling"``, ``"initialization"``, ``"optimize"``, ``"repair"``
         (trials of :mod:`~gmds_core.region_repair` and :mod:`~gmds_core.spectral_alignment`),
-        ``"dense"``.
+        ``"dense"``, ``"refine"`` (:mod:`~gmds_core.refine`; ``iteration`` is the basis size).
     level : int
         Current level (1-based; 0 before the first).
     n_levels : int
@@ -580,6 +586,17 @@ def _solve(problem, options, source_oracle, target_oracle):
     if options.dense:
         yield IterationReport("dense", n_levels, n_levels, message="mapping every source vertex")
         dense = dense_map(source_rows, target_oracle, final.final, neighbours=options.neighbours)
+        if options.refine:
+            refining = iter_refine(problem.source, target, dense, source_mask=problem.source_mask)
+            while True:
+                try:
+                    step = next(refining)
+                except StopIteration as done:
+                    dense = done.value
+                    break
+                yield IterationReport("refine", n_levels, n_levels, step.modes, n_points=problem.source.n_vertices,
+                                      message=f"refining the dense map: {step.modes} of {step.last_modes} modes, "
+                                              f"{step.changed} vertices moved")
     return Correspondence(
         source_vertices=samples,
         target_points=final.final,

@@ -18,7 +18,7 @@ from .mesh import TriMesh
 from .surface_points import SurfacePoints
 from .typed import FloatArray, IndexArray
 
-__all__ = ["orientation_agreement"]
+__all__ = ["orientation_agreement", "point_orientation"]
 
 
 def _turns(mesh: TriMesh, faces: IndexArray, corner_distances: FloatArray, j: IndexArray, k: IndexArray):
@@ -36,15 +36,15 @@ def _turns(mesh: TriMesh, faces: IndexArray, corner_distances: FloatArray, j: In
     return np.divide(cross, norms, out=np.zeros_like(cross), where=norms > 0)
 
 
-def orientation_agreement(
+def point_orientation(
     source: TriMesh,
     source_vertices: IndexArray,
     source_rows: FloatArray,
     target_oracle: GeodesicOracle,
     target_points: SurfacePoints,
     neighbours: int = 4,
-) -> float:
-    """Weighted agreement of the turning sense between source samples and their images.
+) -> tuple[FloatArray, FloatArray]:
+    """Agreement of the turning sense at each source sample and its image.
 
     Parameters
     ----------
@@ -62,16 +62,16 @@ def orientation_agreement(
 
     Returns
     -------
-    float
-        In [-1, 1]: close to 1 for an orientation-preserving map, close to -1 for a mirror
-        image. Faces listed against the orientation of most of their piece are counted
-        turned round (:attr:`TriMesh.orientation_signs`), so a few of them do not matter;
-        meaningless on a non-orientable surface. Each pair of
-        neighbours counts by how far from collinear its directions are on the source.
+    agreement : (N,) float
+        Sum over the point's pairs of neighbours of ``|turn_s| sign(turn_s) sign(turn_t)``.
+    weight : (N,) float
+        Sum of ``|turn_s|``: ``agreement / weight`` is in [-1, 1], close to 1 where the map keeps
+        the orientation and to -1 where it mirrors.
     """
     n = len(source_vertices)
+    agreement, weight = np.zeros(n), np.zeros(n)
     if n < 3:
-        return 0.0
+        return agreement, weight
     target = target_oracle.mesh
     d = source_rows[:, source_vertices] + np.diag(np.full(n, np.inf))
     nearest = np.argsort(d, axis=1)[:, : min(neighbours, n - 1)]
@@ -83,12 +83,38 @@ def orientation_agreement(
     dist_t = vertex_point_distances(target_oracle, target_points, corners_t.ravel())  # (N, 3N)
     dist_t = np.transpose(dist_t.reshape(n, n, 3), (1, 0, 2))
 
-    total = weight = 0.0
     for a in range(nearest.shape[1]):
         for b in range(a + 1, nearest.shape[1]):
             j, k = nearest[:, a], nearest[:, b]
             turn_s = _turns(source, face_s, dist_s, j, k)
             turn_t = _turns(target, target_points.faces, dist_t, j, k)
-            total += float(np.sum(np.abs(turn_s) * np.sign(turn_s) * np.sign(turn_t)))
-            weight += float(np.sum(np.abs(turn_s)))
-    return total / weight if weight > 0 else 0.0
+            agreement += np.abs(turn_s) * np.sign(turn_s) * np.sign(turn_t)
+            weight += np.abs(turn_s)
+    return agreement, weight
+
+
+def orientation_agreement(
+    source: TriMesh,
+    source_vertices: IndexArray,
+    source_rows: FloatArray,
+    target_oracle: GeodesicOracle,
+    target_points: SurfacePoints,
+    neighbours: int = 4,
+) -> float:
+    """Weighted agreement of the turning sense between source samples and their images.
+
+    Parameters are those of :func:`point_orientation`.
+
+    Returns
+    -------
+    float
+        In [-1, 1]: close to 1 for an orientation-preserving map, close to -1 for a mirror
+        image. Faces listed against the orientation of most of their piece are counted
+        turned round (:attr:`TriMesh.orientation_signs`), so a few of them do not matter;
+        meaningless on a non-orientable surface. Each pair of
+        neighbours counts by how far from collinear its directions are on the source.
+    """
+    agreement, weight = point_orientation(source, source_vertices, source_rows, target_oracle, target_points,
+                                          neighbours)
+    total = float(weight.sum())
+    return float(agreement.sum()) / total if total > 0 else 0.0

@@ -1,0 +1,263 @@
+"""Refinement of the dense map in the Laplacian eigenbases (spectral upsampling).
+
+GMDS fixes the layout with a few hundred samples; every other vertex comes from eq. (6)
+interpolation, snapped to a vertex. The map of every vertex is refined here in the manner of
+ZoomOut (Melzi et al. 2019): the current point map gives a functional map between the
+first k eigenfunctions of the two surfaces, the functional map gives a new point map (each
+source vertex to the target vertex nearest in the spectral coordinates), and k grows a few
+modes at a time, so the low frequencies, which GMDS already has right, anchor the high ones.
+The near-isometric fit is kept orthogonal (a rotation of the eigenbases), and the last point
+map is made sub-vertex: each source vertex goes to the nearest point of the target's
+triangles around its vertex in the spectral coordinates.
+
+Masked source vertices (a painted lip region) take no part in the fit: the functional map is
+fitted on the other vertices only, and the masked ones keep the map they came with.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .commute_time import laplacian_eigenpairs
+from .mesh import TriMesh
+from .surface_points import SurfacePoints
+from .texture_transfer import carry_values
+from .typed import BoolArray, FloatArray
+
+__all__ = ["RefineOptions", "RefineReport", "iter_refine", "refine_map"]
+
+#: fewest fitted source (and target) vertices per eigenfunction of the basis
+MIN_VERTICES_PER_MODE = 5
+
+
+@dataclass(frozen=True)
+class RefineOptions:
+    """Settings of the spectral refinement.
+
+    Attributes
+    ----------
+    first_modes, last_modes, step : int
+        The basis grows from ``first_modes`` to ``last_modes`` eigenfunctions, ``step`` at a time.
+    orthogonal : bool
+        Project each functional map on the orthogonal matrices (isometries keep the bases'
+        inner products); off, the plain least-squares map of ZoomOut.
+    sub_vertex : bool
+        Place the final images inside triangles instead of on vertices.
+    """
+
+    first_modes: int = 20
+    last_modes: int = 120
+    step: int = 5
+    orthogonal: bool = False
+    sub_vertex: bool = True
+
+
+@dataclass(frozen=True)
+class RefineReport:
+    """One step of the refinement: the basis size and how many vertices changed image."""
+
+    modes: int
+    last_modes: int
+    changed: int
+
+
+@numba.njit(parallel=True, cache=True)
+def _descend_to_nearest(queries, rows, offsets, neighbours, start, max_moves):  # pragma: no cover - compiled
+    """For each query, walk from its start vertex to the neighbour nearest to it while that helps."""
+    n, k = queries.shape
+    out = np.empty(n, dtype=np.int64)
+    for i in numba.prange(n):
+        v = start[i]
+        best = 0.0
+        for c in range(k):
+            best += (queries[i, c] - rows[v, c]) ** 2
+        for _ in range(max_moves):
+            next_v = v
+            for slot in range(offsets[v], offsets[v + 1]):
+                u = neighbours[slot]
+                d = 0.0
+                for c in range(k):
+                    d += (queries[i, c] - rows[u, c]) ** 2
+                    if d >= best:
+                        break
+                if d < best:
+                    best, next_v = d, u
+            if next_v == v:
+                break
+            v = next_v
+        out[i] = v
+    return out
+
+
+def nearest_rows_near(queries: FloatArray, rows: FloatArray, rings: tuple[np.ndarray, np.ndarray],
+                      start: np.ndarray, max_moves: int = 64) -> np.ndarray:
+    """(n,) int: for each query a vertex of ``mesh`` whose row is nearest, searched near ``start``.
+
+    A descent over the two-ring of each vertex: from the current image, move to the neighbour
+    whose row is nearer the query until none is. The cost is a few dozen rows a query
+    instead of all M (a brute-force search over 5,000 vertices took 0.12 s a step, and 60k
+    vertices would take minutes), and a map that GMDS already has in the right place only
+    needs local moves.
+    """
+    offsets, neighbours = rings
+    return _descend_to_nearest(np.ascontiguousarray(queries), np.ascontiguousarray(rows), offsets, neighbours,
+                               np.asarray(start, dtype=np.int64), max_moves)
+
+
+def two_rings(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices within two edges of each vertex, as compressed lists (offsets, neighbours)."""
+    adjacency = (mesh.vertex_adjacency > 0).astype(np.int32)
+    rings = (adjacency + adjacency @ adjacency).tocsr()
+    rings.setdiag(0)
+    rings.eliminate_zeros()
+    return rings.indptr.astype(np.int64), rings.indices.astype(np.int64)
+
+
+def _functional_map(phi_s: FloatArray, mass_s: FloatArray, images: FloatArray, orthogonal: bool) -> FloatArray:
+    """(k, k) map C with ``phi_s @ C ~ images`` in the source's mass inner product."""
+    weighted = phi_s.T * mass_s  # (k, M)
+    c = np.linalg.solve(weighted @ phi_s, weighted @ images)
+    if orthogonal:
+        u, _, vt = np.linalg.svd(c)
+        c = u @ vt
+    return c
+
+
+def iter_refine(
+    source: TriMesh,
+    target: TriMesh,
+    points: SurfacePoints,
+    options: RefineOptions | None = None,
+    *,
+    source_mask: BoolArray | None = None,
+) -> Generator[RefineReport, None, SurfacePoints]:
+    """Refine the image of every source vertex; a generator, one report per basis size.
+
+    Parameters
+    ----------
+    source, target : TriMesh
+    points : SurfacePoints
+        The map to refine: ``source.n_vertices`` points on the target, in source vertex order.
+    options : RefineOptions, optional
+    source_mask : (M_s,) bool, optional
+        Vertices left out of the fit; they keep their image.
+
+    Yields
+    ------
+    RefineReport
+
+    Returns
+    -------
+    SurfacePoints
+        The refined image of every source vertex.
+    """
+    options = options or RefineOptions()
+    if len(points) != source.n_vertices:
+        raise ValueError(f"the map has {len(points)} points but {source.name} has {source.n_vertices} vertices")
+    fitted = np.ones(source.n_vertices, dtype=bool) if source_mask is None else ~np.asarray(source_mask, bool)
+    # at least MIN_VERTICES_PER_MODE fitted vertices a mode: more modes than that fit the noise of the map
+    last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE, target.n_vertices // MIN_VERTICES_PER_MODE), 2)
+    first = min(options.first_modes, last)
+    _, phi_s = laplacian_eigenpairs(source, last)
+    _, phi_t = laplacian_eigenpairs(target, last)
+    mass_s = source.vertex_areas[fitted]
+    images = carry_values(target, points, phi_t)  # (M_s, k): target modes at each image
+    vertices = points.nearest_vertices(target)
+    sizes = list(range(first, last + 1, max(options.step, 1)))
+    if sizes[-1] != last:
+        sizes.append(last)
+    rings = two_rings(target)
+    c = None
+    for k in sizes:
+        c = _functional_map(phi_s[fitted, :k], mass_s, images[fitted, :k], options.orthogonal)
+        # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
+        # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
+        # the source's into the target basis)
+        nearest = nearest_rows_near(phi_s[fitted, :k], phi_t[:, :k] @ c.T, rings, vertices[fitted])
+        changed = int(np.sum(nearest != vertices[fitted]))
+        vertices = vertices.copy()
+        vertices[fitted] = nearest
+        images = images.copy()
+        images[fitted] = phi_t[nearest]
+        yield RefineReport(k, last, changed)
+    refined = SurfacePoints.from_vertices(target, vertices)
+    if options.sub_vertex:
+        refined = _project_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)
+    faces = np.where(fitted, refined.faces, points.faces)
+    bary = np.where(fitted[:, None], refined.bary, points.bary)
+    return SurfacePoints(faces, bary)
+
+
+def _project_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, vertices) -> SurfacePoints:
+    """For each query, the nearest point (in spectral coordinates) of the triangles around its vertex.
+
+    Each triangle is the affine image of its corners' coordinates; the nearest point of a
+    triangle to a query is the clamped least-squares solution over its two edge vectors.
+    """
+    offsets, face_of = target.vertex_faces  # faces around each vertex, compressed
+    best_d = np.full(len(vertices), np.inf)
+    best_face = np.empty(len(vertices), dtype=np.int64)
+    best_bary = np.zeros((len(vertices), 3))
+    counts = np.diff(offsets)[vertices]
+    for slot in range(int(counts.max())):
+        has = counts > slot
+        rows = np.flatnonzero(has)
+        faces = face_of[offsets[vertices[rows]] + slot]
+        corners = target.faces[faces]  # (r, 3)
+        p0, p1, p2 = (phi_t[corners[:, i]] for i in range(3))
+        e1, e2, r = p1 - p0, p2 - p0, query[rows] - p0
+        bary = _clamped_triangle_coordinates(e1, e2, r)
+        proj = p0 + bary[:, 1:2] * e1 + bary[:, 2:3] * e2
+        d = np.sum((query[rows] - proj) ** 2, axis=1)
+        better = d < best_d[rows]
+        take = rows[better]
+        best_d[take], best_face[take], best_bary[take] = d[better], faces[better], bary[better]
+    return SurfacePoints(best_face, best_bary)
+
+
+def _clamped_triangle_coordinates(e1: FloatArray, e2: FloatArray, r: FloatArray) -> FloatArray:
+    """(n, 3) barycentric coordinates of the nearest point of each triangle (p0, p0+e1, p0+e2) to p0+r."""
+    a, b, c = np.sum(e1 * e1, 1), np.sum(e1 * e2, 1), np.sum(e2 * e2, 1)
+    d, e = np.sum(e1 * r, 1), np.sum(e2 * r, 1)
+    det = np.maximum(a * c - b * b, 1e-300)
+    u, v = (c * d - b * e) / det, (a * e - b * d) / det
+    inside = (u >= 0) & (v >= 0) & (u + v <= 1)
+    out = np.stack([1 - u - v, u, v], axis=1)
+    if not inside.all():
+        # outside: the nearest point lies on one of the three edges
+        cands = []
+        for s, t in ((e1, None), (e2, None), (e2 - e1, e1)):
+            base = np.zeros_like(r) if t is None else t
+            length = np.maximum(np.sum(s * s, 1), 1e-300)
+            lam = np.clip(np.sum(s * (r - base), 1) / length, 0, 1)
+            cands.append((np.sum((r - base - lam[:, None] * s) ** 2, 1), lam))
+        dist = np.stack([c_[0] for c_ in cands], axis=1)
+        which = np.argmin(dist, axis=1)
+        lam = np.choose(which, [c_[1] for c_ in cands])
+        edge = np.zeros_like(out)
+        edge[which == 0] = np.stack([1 - lam, lam, 0 * lam], 1)[which == 0]
+        edge[which == 1] = np.stack([1 - lam, 0 * lam, lam], 1)[which == 1]
+        edge[which == 2] = np.stack([0 * lam, 1 - lam, lam], 1)[which == 2]
+        out = np.where(inside[:, None], out, edge)
+    return out
+
+
+def refine_map(
+    source: TriMesh,
+    target: TriMesh,
+    points: SurfacePoints,
+    options: RefineOptions | None = None,
+    *,
+    source_mask: BoolArray | None = None,
+) -> SurfacePoints:
+    """:func:`iter_refine` run to the end."""
+    steps = iter_refine(source, target, points, options, source_mask=source_mask)
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return done.value

@@ -1,0 +1,113 @@
+"""The spectral refinement of the dense map (gmds_core/refine.py)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from gmds_core import GeodesicOracle, match, read_mesh
+from gmds_core.evaluation import geodesic_errors
+from gmds_core.refine import RefineOptions, _clamped_triangle_coordinates, iter_refine, refine_map
+from gmds_core.shapes import humanoid
+from gmds_core.surface_points import SurfacePoints
+
+from ..conftest import DATA, needs_data
+
+
+@pytest.fixture(scope="module")
+def figure_pair():
+    return humanoid(0.0, resolution=2), humanoid(0.6, resolution=2)
+
+
+def _shifted_by_rings(mesh, rings: int, rng) -> np.ndarray:
+    """Each vertex moved to a random vertex up to ``rings`` edges away: a noisy identity map."""
+    adjacency = mesh.vertex_adjacency.tolil().rows
+    out = np.arange(mesh.n_vertices)
+    for _ in range(rings):
+        out = np.array([rng.choice(adjacency[v] + [v]) for v in out])
+    return out
+
+
+def test_clamped_triangle_coordinates_are_the_nearest_point_of_the_triangle(rng):
+    e1, e2 = rng.normal(size=(200, 5)), rng.normal(size=(200, 5))
+    r = 2.0 * rng.normal(size=(200, 5))
+    bary = _clamped_triangle_coordinates(e1, e2, r)
+    assert np.all(bary >= -1e-12) and np.allclose(bary.sum(axis=1), 1.0)
+    found = np.sum((bary[:, 1:2] * e1 + bary[:, 2:3] * e2 - r) ** 2, axis=1)
+    # brute force over a fine grid of the triangle
+    u, v = np.meshgrid(np.linspace(0, 1, 81), np.linspace(0, 1, 81))
+    keep = (u + v) <= 1
+    u, v = u[keep], v[keep]
+    grid = u[None, :, None] * e1[:, None, :] + v[None, :, None] * e2[:, None, :]
+    best = np.min(np.sum((grid - r[:, None, :]) ** 2, axis=2), axis=1)
+    assert np.all(found <= best + 1e-9)
+
+
+def test_a_noisy_identity_is_pulled_back_to_the_identity(figure_pair, rng):
+    """Source and target the same figure: three rings of noise, refined, end within a ring."""
+    mesh = figure_pair[0]
+    noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 3, rng))
+    oracle = GeodesicOracle(mesh, "fmm")
+    truth = np.arange(mesh.n_vertices)
+    before = geodesic_errors(oracle, noisy, truth).mean()
+    refined = refine_map(mesh, mesh, noisy, RefineOptions(last_modes=60))
+    after = geodesic_errors(oracle, refined, truth).mean()
+    assert before > 0.02
+    assert after < 0.25 * before
+    assert after < 0.5 * mesh.mean_edge_length / np.sqrt(mesh.area)
+
+
+def test_refinement_improves_a_match_between_two_poses(figure_pair):
+    source, target = figure_pair
+    corr = match(source, target, n_samples=80, levels=5, dense=True, refine=False)
+    oracle = GeodesicOracle(target, "fmm")
+    truth = np.arange(source.n_vertices)
+    before = geodesic_errors(oracle, corr.dense, truth).mean()
+    after = geodesic_errors(oracle, refine_map(source, target, corr.dense), truth).mean()
+    assert after < 0.8 * before
+
+
+def test_masked_vertices_keep_their_images_and_steps_are_reported(figure_pair, rng):
+    mesh = figure_pair[0]
+    noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 2, rng))
+    mask = mesh.vertices[:, 1] > np.quantile(mesh.vertices[:, 1], 0.85)  # the head and raised hands
+    steps = iter_refine(mesh, mesh, noisy, RefineOptions(first_modes=10, last_modes=30, step=10), source_mask=mask)
+    reports = []
+    while True:
+        try:
+            reports.append(next(steps))
+        except StopIteration as done:
+            refined = done.value
+            break
+    assert [r.modes for r in reports] == [10, 20, 30]
+    assert np.array_equal(refined.faces[mask], noisy.faces[mask])
+    assert np.array_equal(refined.bary[mask], noisy.bary[mask])
+    assert np.any(refined.faces[~mask] != noisy.faces[~mask])
+
+
+def test_the_map_must_have_one_point_per_source_vertex(figure_pair):
+    source, target = figure_pair
+    with pytest.raises(ValueError, match="points but"):
+        refine_map(source, target, SurfacePoints.from_vertices(target, np.arange(10)))
+
+
+@needs_data
+@pytest.mark.slow
+def test_refined_map_on_an_independently_meshed_faust_r_pair():
+    """tr_reg_020 -> tr_reg_024 (two poses of one person, own triangulations): measured 0.0193
+    direct error at the template points unrefined, 0.0169 refined (docs/accuracy.md)."""
+    folder = DATA / "faust_r"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # both files have vertices at one position
+        source, target = read_mesh(folder / "meshes/tr_reg_020.off"), read_mesh(folder / "meshes/tr_reg_024.off")
+    template_s = np.loadtxt(folder / "corres/tr_reg_020.vts", dtype=np.int64) - 1
+    template_t = np.loadtxt(folder / "corres/tr_reg_024.vts", dtype=np.int64) - 1
+    corr = match(source, target, dense=True, refine=False)
+    oracle = GeodesicOracle(target, "fmm")
+    before = geodesic_errors(oracle, corr.dense.subset(template_s), template_t).mean()
+    refined = refine_map(source, target, corr.dense)
+    after = geodesic_errors(oracle, refined.subset(template_s), template_t).mean()
+    assert after < 0.0185
+    assert after < before - 0.001
