@@ -91,17 +91,22 @@ def _cmd_match(args) -> int:
     mask = read_mask(args.mask_source, source.n_vertices) if args.mask_source else None
     options = GMDSOptions(
         n_samples=args.samples, levels=args.levels, p=args.p, optimizer=args.optimizer,
-        max_iterations=args.iterations, geodesics=args.geodesics, dense=args.dense, seed=args.seed,
+        max_iterations=args.iterations, geodesics=args.geodesics, dense=args.dense, refine=not args.no_refine,
+        seed=args.seed,
         mask_criterion=args.mask_criterion,
     ).with_commute_time(not args.geodesic_stress_only).with_basin_escapes(not args.no_basin_escapes)
     problem = GMDSProblem(source, target, mask, *seeds)
     start = time.perf_counter()
     corr = _run_match(problem, options, sys.stderr)
     corr.save(args.output)
+    quality = corr.quality
     print(
         f"matched {len(corr.source_vertices)} samples in {time.perf_counter() - start:.1f} s, "
-        f"distortion {corr.distortion:.4g}, written to {args.output}"
+        f"relative distortion {quality.relative_distortion:.4f}, orientation agreement {quality.orientation:+.2f}, "
+        f"written to {args.output}"
     )
+    for doubt in quality.doubts:
+        print(f"gmds: warning: the map is doubtful: {doubt}", file=sys.stderr)
     return 0
 
 
@@ -182,6 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the paper's objective alone, without the commute-time stress")
     m.add_argument("--no-basin-escapes", action="store_true",
                    help="skip the region re-seating and the spectral re-alignment (automatic mode)")
+    m.add_argument("--no-refine", action="store_true",
+                   help="with --dense: keep the eq. (6) map of every vertex, without the spectral refinement")
     m.add_argument("--seed", type=int, default=0, help="random seed")
     m.add_argument("--largest-component", action="store_true", help="keep only the largest connected piece")
     m.set_defaults(run=_cmd_match)

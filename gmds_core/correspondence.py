@@ -11,6 +11,7 @@ import numpy as np
 from .atomic import atomic_write
 from .errors import GMDSError
 from .mesh import TriMesh
+from .quality import MatchQuality
 from .surface_points import SurfacePoints
 from .typed import FloatArray, IndexArray
 
@@ -55,7 +56,8 @@ class Correspondence:
     target_points : SurfacePoints
         Image of each sample on the target.
     stress : float
-        Final objective (weighted stress per pair, eq. 7 to the p-th power).
+        Final objective (weighted stress per pair, eq. 7 to the p-th power), with the source
+        lengths in target units (scaled by the square root of the area ratio).
     distortion : float
         Final objective in distance units.
     weights : (N, N) float
@@ -63,6 +65,8 @@ class Correspondence:
     levels : tuple of LevelRecord
     dense : SurfacePoints or None
         Image of every source vertex (``n_source_vertices`` points), when asked for.
+    quality : MatchQuality or None
+        Unitless figures of the match and its doubts (:mod:`~gmds_core.quality`).
     """
 
     source_vertices: IndexArray
@@ -72,6 +76,7 @@ class Correspondence:
     weights: FloatArray
     levels: tuple[LevelRecord, ...] = field(default=())
     dense: SurfacePoints | None = None
+    quality: MatchQuality | None = None
 
     def target_positions(self, target: TriMesh) -> FloatArray:
         """(N, 3) float: the sample images in space."""
@@ -84,7 +89,9 @@ class Correspondence:
         (N, 3), ``stress``, ``distortion``, ``weights`` (N, N), per-level arrays
         ``level_sizes``, ``level_initial_faces``/``_barycentric`` and
         ``level_stress``, and with a dense map ``dense_target_faces`` (M,) and
-        ``dense_target_barycentric`` (M, 3).
+        ``dense_target_barycentric`` (M, 3), and the unitless figures of the match
+        ``relative_distortion``, ``orientation_agreement`` and ``doubts`` (one sentence each,
+        empty when nothing looks wrong).
         """
         path = Path(path)
         arrays = {
@@ -104,6 +111,10 @@ class Correspondence:
             arrays["level_initial_barycentric"] = np.concatenate([lv.initial.bary for lv in self.levels])
             arrays["level_final_faces"] = np.concatenate([lv.final.faces for lv in self.levels])
             arrays["level_final_barycentric"] = np.concatenate([lv.final.bary for lv in self.levels])
+        if self.quality is not None:
+            arrays["relative_distortion"] = np.float64(self.quality.relative_distortion)
+            arrays["orientation_agreement"] = np.float64(self.quality.orientation)
+            arrays["doubts"] = np.array(self.quality.doubts, dtype=str)
         if self.dense is not None:
             arrays["dense_target_faces"] = self.dense.faces
             arrays["dense_target_barycentric"] = self.dense.bary
@@ -197,6 +208,11 @@ def _correspondence_from_arrays(data) -> Correspondence:
     weights = data["weights"].astype(np.float64) if "weights" in data.files else np.ones((n, n))
     if weights.shape != (n, n):
         raise GMDSError(f"weights has shape {weights.shape}, expected ({n}, {n})")
+    quality = None
+    if "relative_distortion" in data.files:
+        doubts = tuple(str(d) for d in np.asarray(data["doubts"]).ravel()) if "doubts" in data.files else ()
+        orientation = float(data["orientation_agreement"]) if "orientation_agreement" in data.files else float("nan")
+        quality = MatchQuality(float(data["relative_distortion"]), orientation, doubts)
     return Correspondence(
         source_vertices=source_vertices.astype(np.int64),
         target_points=target_points,
@@ -205,4 +221,5 @@ def _correspondence_from_arrays(data) -> Correspondence:
         weights=weights,
         levels=tuple(levels),
         dense=dense,
+        quality=quality,
     )

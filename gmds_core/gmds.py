@@ -24,6 +24,7 @@ from .objective import EmbeddingObjective
 from .optimize import OPTIMIZERS, minimize
 from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
+from .quality import assess_match
 from .refine import iter_refine
 from .region_repair import repair_regions
 from .spectral_alignment import spectral_realignment
@@ -408,7 +409,10 @@ def _solve(problem, options, source_oracle, target_oracle):
     target = problem.target
     yield IterationReport("geodesics", message=f"preparing geodesics on {problem.source.name}")
     source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
-    source_oracle, samples, d_source, weights = _source_setup(problem, options, rng, source_oracle)
+    source_oracle, samples, d_raw, weights = _source_setup(problem, options, rng, source_oracle)
+    # source lengths in target units: a child matches an adult, millimetres match metres
+    size_ratio = np.sqrt(target.area / problem.source.area)
+    d_source = d_raw * size_ratio
     yield IterationReport("sampling", n_points=len(samples), message=f"{len(samples)} source samples")
     target_oracle = _reusable(target_oracle, target, options.geodesics)
 
@@ -418,7 +422,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     if sizes[0] > coarse:  # levels=1: the start still fixes only the coarse points, then eq. (6) adds the rest
         sizes = [coarse] + sizes
     n_levels = len(sizes)
-    source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling
+    source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling, in source units
     commute = None
     if problem.source_mask is None and options.uses_commute_time:
         yield IterationReport("geodesics", message="Laplacian modes of both meshes (commute-time distances)")
@@ -537,7 +541,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     else:
         candidates = farthest_point_sampling(target_oracle, min(options.target_candidates, target.n_vertices), rng=rng)
         starts = list(
-            _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_source[:coarse, :coarse],
+            _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
                               weights[:coarse, :coarse], options)
         )
     yield IterationReport("initialization", 1, n_levels, n_points=coarse,
@@ -585,7 +589,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     dense = None
     if options.dense:
         yield IterationReport("dense", n_levels, n_levels, message="mapping every source vertex")
-        dense = dense_map(source_rows, target_oracle, final.final, neighbours=options.neighbours)
+        dense = dense_map(source_rows * size_ratio, target_oracle, final.final, neighbours=options.neighbours)
         if options.refine:
             refining = iter_refine(problem.source, target, dense, source_mask=problem.source_mask)
             while True:
@@ -597,6 +601,7 @@ def _solve(problem, options, source_oracle, target_oracle):
                 yield IterationReport("refine", n_levels, n_levels, step.modes, n_points=problem.source.n_vertices,
                                       message=f"refining the dense map: {step.modes} of {step.last_modes} modes, "
                                               f"{step.changed} vertices moved")
+    orientation = orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
     return Correspondence(
         source_vertices=samples,
         target_points=final.final,
@@ -605,6 +610,7 @@ def _solve(problem, options, source_oracle, target_oracle):
         weights=weights,
         levels=tuple(records),
         dense=dense,
+        quality=assess_match(d_source, weights, target_oracle, final.final, orientation),
     )
 
 

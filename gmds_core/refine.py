@@ -6,9 +6,8 @@ ZoomOut (Melzi et al. 2019): the current point map gives a functional map betwee
 first k eigenfunctions of the two surfaces, the functional map gives a new point map (each
 source vertex to the target vertex nearest in the spectral coordinates), and k grows a few
 modes at a time, so the low frequencies, which GMDS already has right, anchor the high ones.
-The near-isometric fit is kept orthogonal (a rotation of the eigenbases), and the last point
-map is made sub-vertex: each source vertex goes to the nearest point of the target's
-triangles around its vertex in the spectral coordinates.
+The last point map is made sub-vertex: each source vertex goes to the nearest point of the
+target's triangles around its vertex in the spectral coordinates.
 
 Masked source vertices (a painted lip region) take no part in the fit: the functional map is
 fitted on the other vertices only, and the masked ones keep the map they came with.
@@ -44,7 +43,8 @@ class RefineOptions:
         The basis grows from ``first_modes`` to ``last_modes`` eigenfunctions, ``step`` at a time.
     orthogonal : bool
         Project each functional map on the orthogonal matrices (isometries keep the bases'
-        inner products); off, the plain least-squares map of ZoomOut.
+        inner products). Off by default: on faust_r pairs the plain least-squares map of
+        ZoomOut ended lower (062 -> 066: 0.0144 against 0.0247).
     sub_vertex : bool
         Place the final images inside triangles instead of on vertices.
     """
@@ -162,8 +162,10 @@ def iter_refine(
     # at least MIN_VERTICES_PER_MODE fitted vertices a mode: more modes than that fit the noise of the map
     last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE, target.n_vertices // MIN_VERTICES_PER_MODE), 2)
     first = min(options.first_modes, last)
-    _, phi_s = laplacian_eigenpairs(source, last)
-    _, phi_t = laplacian_eigenpairs(target, last)
+    # eigenfunctions of the surfaces scaled to unit area: a millimetre mesh and a metre mesh
+    # get the same coordinates, and the transpose of C undoes C as for two equal sizes
+    phi_s = laplacian_eigenpairs(source, last)[1] * np.sqrt(source.area)
+    phi_t = laplacian_eigenpairs(target, last)[1] * np.sqrt(target.area)
     mass_s = source.vertex_areas[fitted]
     images = carry_values(target, points, phi_t)  # (M_s, k): target modes at each image
     vertices = points.nearest_vertices(target)

@@ -30,6 +30,22 @@ def test_match_then_evaluate(demo, tmp_path, capsys):
     assert "mean geodesic error" in printed and "under 0.05" in printed
 
 
+def test_match_reports_unitless_figures_and_no_refine_keeps_the_eq6_map(demo, tmp_path, capsys):
+    src, tgt = demo
+    outs = {flag: tmp_path / f"out{flag}.npz" for flag in ("", "--no-refine")}
+    for flag, out in outs.items():
+        args = ["match", str(src), str(tgt), "-o", str(out), "--samples", "40", "--levels", "4", "--dense"]
+        assert main(args + ([flag] if flag else [])) == 0
+    printed = capsys.readouterr()
+    assert "relative distortion" in printed.out and "orientation agreement" in printed.out
+    assert "doubtful" not in printed.err  # the demo pair is matched right
+    refined, plain = (np.load(out) for out in outs.values())
+    assert 0 < float(refined["relative_distortion"]) < 0.05
+    assert refined["doubts"].shape == (0,)
+    assert np.array_equal(refined["source_vertices"], plain["source_vertices"])
+    assert np.any(refined["dense_target_faces"] != plain["dense_target_faces"])
+
+
 def test_seeds_and_mask_files(demo, tmp_path):
     src, tgt = demo
     mask = tmp_path / "mask.txt"

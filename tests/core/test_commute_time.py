@@ -152,7 +152,8 @@ def test_match_reports_the_geodesic_stress_with_or_without_the_commute_term(figu
     pts = with_term.target_points
     oracle = GeodesicOracle(target, "fmm")
     d_q = pair_distances(oracle, pts).distances
-    d_s = GeodesicOracle(source, "fmm").pairwise(with_term.source_vertices)
+    # source lengths in target units (the solver scales them by the size ratio)
+    d_s = GeodesicOracle(source, "fmm").pairwise(with_term.source_vertices) * np.sqrt(target.area / source.area)
     # the last level's weights are (d / mean d)^-locality; its stress is the weighted mean residual
     w = (np.maximum(d_s, 1e-12) / d_s[d_s > 0].mean()) ** -GMDSOptions().locality
     np.fill_diagonal(w, 0.0)
