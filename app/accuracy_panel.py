@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import html
+
 from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
 from .analysis import ERROR_CURVE_MAX, error_curve
@@ -23,7 +25,14 @@ class AccuracyPanel(QWidget):
         self.plot.colour.setRgb(255, 170, 60)
         self.summary = QLabel("no ground truth")
         self.summary.setWordWrap(True)
+        self.quality = QLabel("")
+        self.quality.setWordWrap(True)
+        self.quality.setToolTip(
+            "Figures of the result that need no ground truth: the RMS pair residual over the square root "
+            "of the target's area, and whether the map keeps the surface's orientation (+1) or mirrors it (-1)"
+        )
         layout = QVBoxLayout(self)
+        layout.addWidget(self.quality)
         layout.addWidget(self.summary)
         layout.addWidget(self.plot, 1)
         document.result_changed.connect(self.refresh)
@@ -32,6 +41,7 @@ class AccuracyPanel(QWidget):
     def refresh(self) -> None:
         """Show the current result's errors, if there is a ground truth."""
         analysis, spec = self._doc.analysis, self._doc.truth_spec
+        self._show_quality()
         if spec is None:
             self.summary.setText("no ground truth (Solve > Ground truth)")
             self.plot.clear()
@@ -44,3 +54,17 @@ class AccuracyPanel(QWidget):
             where = f"at the {n} samples" if analysis.errors_at_samples else f"at {n} template points (dense map)"
             self.summary.setText(f"ground truth: {spec}, errors {where}\n" + "\n".join(report.lines()))
             self.plot.set_data(*error_curve(analysis.errors))
+
+    def _show_quality(self) -> None:
+        """The result's unitless figures, and its doubts in red."""
+        result = self._doc.result
+        quality = None if result is None else result.quality
+        if quality is None:
+            self.quality.setText("")
+            return
+        text = (f"relative distortion {quality.relative_distortion:.4f}, "
+                f"orientation agreement {quality.orientation:+.2f}")
+        if quality.doubtful:
+            doubts = "<br>".join(html.escape(d) for d in quality.doubts)
+            text += f"<br><span style='color:#e04040'><b>Doubtful map:</b> {doubts}</span>"
+        self.quality.setText(text)

@@ -723,6 +723,10 @@ class MainWindow(QMainWindow):
                 f"done: {len(corr.source_vertices)} points, stress {corr.stress:.4g}, "
                 f"distortion {corr.distortion:.4g}, {len(corr.levels)} levels"
             )
+            if corr.quality is not None:
+                self.progress.log(corr.quality.summary())
+                if corr.quality.doubtful:
+                    self.show_message("The map is doubtful: see the Accuracy panel")
         else:
             self.document.set_analysis(job.correspondence, job.analysis)
             self.progress.log("views of the result recomputed")

@@ -51,6 +51,11 @@ class ParametersPanel(QWidget):
             "stress and re-align the layout in the commute-time coordinates; each is kept only where the "
             "stress falls (automatic mode only, the re-alignment with the commute-time stress only)"
         )
+        self.refine = QCheckBox("refine the map of every vertex")
+        self.refine.setToolTip(
+            "After GMDS, refine the dense map in the Laplacian eigenbases (ZoomOut-style spectral "
+            "upsampling, sub-vertex); masked vertices keep their eq. (6) images"
+        )
         form = QFormLayout(self)
         form.addRow("Samples", self.samples)
         form.addRow("Levels", self.levels)
@@ -60,6 +65,7 @@ class ParametersPanel(QWidget):
         form.addRow("Geodesics", self.geodesics)
         form.addRow("Global layout", self.commute)
         form.addRow("Basin escapes", self.escapes)
+        form.addRow("Dense map", self.refine)
         self.set_options(self._base)
 
     def set_options(self, options: GMDSOptions) -> None:
@@ -73,6 +79,7 @@ class ParametersPanel(QWidget):
         self.geodesics.setCurrentIndex(self.geodesics.findData(options.geodesics))
         self.commute.setChecked(options.uses_commute_time)
         self.escapes.setChecked(options.uses_basin_escapes)
+        self.refine.setChecked(options.refine)
 
     def options(self) -> GMDSOptions:
         """The options in the form.
@@ -95,4 +102,6 @@ class ParametersPanel(QWidget):
             optimizer=self.optimizer.currentData(),
             max_iterations=self.iterations.value(),
             geodesics=self.geodesics.currentData(),
+            dense=True,  # the views show the map of every vertex: the solver computes (and refines) it
+            refine=self.refine.isChecked(),
         )

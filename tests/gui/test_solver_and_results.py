@@ -194,3 +194,24 @@ def test_progress_log_keeps_one_line_per_message(window):
     text = progress.log_text()
     assert text.count("spectral re-alignment") - before == 2  # the trial's line and the outcome's
     assert "spectral re-alignment kept: lower stress" in text
+
+
+def test_a_run_refines_the_dense_map_and_shows_its_quality_and_doubts(qtbot, window):
+    doc = window.document
+    assert window.params.refine.isChecked()
+    assert window.params.options().dense and window.params.options().refine
+    assert run_and_wait(qtbot, window) == "finished"
+    corr = doc.result
+    assert corr.dense is not None and len(corr.dense) == doc.mesh("source").n_vertices
+    assert doc.analysis.dense is corr.dense  # the views show the solver's refined map
+    label = window.accuracy.quality.text()
+    assert f"relative distortion {corr.quality.relative_distortion:.4f}" in label
+    assert "Doubtful" not in label
+    assert "orientation agreement" in window.progress.log_text()
+    # a doubtful result (the same map, flagged) is shown in red with what to try
+    flagged = replace(corr, quality=replace(corr.quality, orientation=-0.8, doubts=("The map turns over; try seeds.",)))
+    doc.set_result(flagged, doc.analysis)
+    assert "Doubtful map" in window.accuracy.quality.text() and "try seeds" in window.accuracy.quality.text()
+    # without the refinement the dense map is the eq. (6) one
+    window.params.refine.setChecked(False)
+    assert not window.params.options().refine
