@@ -15,6 +15,7 @@ from threadpoolctl import threadpool_limits
 from .commute_time import commute_time_embedding
 from .correspondence import Correspondence, LevelRecord
 from .dense_map import dense_map
+from .descriptors import SignatureCheck
 from .embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
 from .errors import GMDSError
 from .geodesics import GEODESIC_METHODS, GeodesicOracle
@@ -24,7 +25,7 @@ from .objective import EmbeddingObjective
 from .optimize import OPTIMIZERS, minimize
 from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
-from .quality import assess_match
+from .quality import DOUBTFUL_ORIENTATION, assess_match
 from .refine import iter_refine
 from .region_repair import repair_regions
 from .spectral_alignment import spectral_realignment
@@ -60,11 +61,28 @@ class GMDSOptions:
     coarse_points : int
         Points of the coarsest level when no seeds are given.
     target_candidates : int
-        Farthest-point candidates on the target searched by the automatic start.
+        Farthest-point candidates on the target searched by the automatic start (128: with
+        64 the right assignment was missing among the hypotheses of faust_r 036 -> 039 and
+        027 -> 077).
     hypotheses : int
-        Best coarse assignments refined over ``probe_levels`` levels before one is kept.
+        Best coarse assignments refined over ``probe_levels`` levels before one is kept; each
+        comes with its image under the coarse points' own symmetry (left and right swapped),
+        so both turning senses are tried.
     probe_levels : int
-        Levels each hypothesis is refined over; the least distorted is kept.
+        Levels each hypothesis is refined over before they are ranked: those that keep the
+        orientation at least half as well as the best one first, then by the signature gap
+        (``signature_probe``) or the distortion. When the finished map still comes out
+        mirrored, see ``retries``.
+    retries : int
+        When the finished map turns the surface over (orientation agreement under
+        :data:`~gmds_core.quality.DOUBTFUL_ORIENTATION`), up to this many next hypotheses are
+        finished as well; the one keeping the orientation best is kept (automatic mode).
+    signature_probe : int
+        Source vertices at which the coarse hypotheses are compared by the wave kernel
+        signature (:class:`~gmds_core.descriptors.SignatureCheck`): among those of one
+        orientation, the one whose spread and sharpened map carries local shape best is kept,
+        not the least distorted; 0 ranks by distortion. A body turned front to back keeps
+        its geodesics (faust_r 002 -> 007: distortion 0.0178 turned, 0.0204 right).
     prefer_orientation : bool
         Keep an orientation-preserving hypothesis over a mirrored one (see
         :mod:`~gmds_core.orientation`); needs consistently oriented faces on both meshes.
@@ -131,9 +149,11 @@ class GMDSOptions:
     tolerance: float = 1e-4
     geodesics: str = "fmm"
     coarse_points: int = 8
-    target_candidates: int = 64
-    hypotheses: int = 8
+    target_candidates: int = 128
+    hypotheses: int = 16
     probe_levels: int = 3
+    signature_probe: int = 1000
+    retries: int = 2
     prefer_orientation: bool = True
     neighbours: int = 10
     locality: float = 5.0
@@ -546,22 +566,35 @@ def _solve(problem, options, source_oracle, target_oracle):
         )
     yield IterationReport("initialization", 1, n_levels, n_points=coarse,
                           message=f"{len(starts)} coarse hypotheses")
-    best: list[LevelRecord] | None = None
-    best_rank = (True, np.inf)
+    ranked: list[tuple[tuple[bool, float], list[LevelRecord]]] = []
     probe_levels = 1 if len(starts) == 1 else min(options.probe_levels, n_levels)
+    check = None
+    if len(starts) > 1 and problem.source_mask is None and options.signature_probe > 0:
+        yield IterationReport("initialization", 1, n_levels, message="wave kernel signatures of both meshes")
+        m_s = problem.source.n_vertices
+        check = SignatureCheck(problem.source, target, rng.choice(m_s, min(options.signature_probe, m_s), replace=False))
     for start in starts:
         trial = [(yield from optimize_level(1, start, sizes[0], "initialization"))]
         for level in range(2, probe_levels + 1):
             size = sizes[level - 1]
             trial.append((yield from optimize_level(level, extend(trial[-1], size), size, "initialization")))
         last = trial[-1]
-        mirrored = options.prefer_orientation and orientation_agreement(
-            problem.source, last.source_vertices, source_rows[: len(last.source_vertices)], target_oracle, last.final,
-        ) < 0
-        rank = (mirrored, last.distortion)
-        if best is None or rank < best_rank:
-            best, best_rank = trial, rank
-    records = best
+        if check is None:
+            agreement, score = orientation_agreement(
+                problem.source, last.source_vertices, source_rows[: len(last.source_vertices)], target_oracle,
+                last.final,
+            ), last.distortion
+        else:
+            score, agreement = check.gap(source_rows[: len(last.source_vertices)] * size_ratio, target_oracle,
+                                         last.final)
+        ranked.append(((agreement, score), trial))
+    # orientation first: hypotheses that keep it about as well as the best one does (a map half
+    # mirrored, agreement near 0, is no better than a mirror image), then the lowest score
+    best_agreement = max(rank[0] for rank, _ in ranked)
+    ranked = [((options.prefer_orientation and agreement < 0.5 * best_agreement, score), trial)
+              for (agreement, score), trial in ranked]
+    ranked.sort(key=lambda item: item[0])
+    records = list(ranked[0][1])
     # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis
     repair_at = _first_level(sizes, options.repair_points if options.repair_ratio > 0 else 0)
     realign_at = _first_level(sizes, options.realign_points if commute is not None else 0)
@@ -579,12 +612,28 @@ def _solve(problem, options, source_oracle, target_oracle):
             record = yield from realign_level(level, record, objective, geodesic)
         return record
 
-    records[-1] = yield from escape(len(records), records[-1])
-    for level in range(len(records) + 1, n_levels + 1):
-        size = sizes[level - 1]
-        records.append((yield from optimize_level(level, extend(records[-1], size), size, "optimize")))
-        records[-1] = yield from escape(level, records[-1])
+    def finish(records: list[LevelRecord]):
+        """The levels after the probed ones; returns the records and the final orientation agreement."""
+        records[-1] = yield from escape(len(records), records[-1])
+        for level in range(len(records) + 1, n_levels + 1):
+            size = sizes[level - 1]
+            records.append((yield from optimize_level(level, extend(records[-1], size), size, "optimize")))
+            records[-1] = yield from escape(level, records[-1])
+        agreement = orientation_agreement(problem.source, samples, source_rows, target_oracle, records[-1].final)
+        return records, agreement
 
+    records, orientation = yield from finish(records)
+    # mirrored in whole or in part at the end although the hypothesis kept the orientation at 20
+    # points: the next hypotheses are finished too, and the one keeping the orientation best is kept
+    for rank, other in ranked[1 : 1 + options.retries] if options.prefer_orientation else ():
+        if orientation >= DOUBTFUL_ORIENTATION:
+            break
+        yield IterationReport("repair", len(other), n_levels, n_points=len(other[-1].source_vertices),
+                              message=f"the map turns the surface over (orientation agreement {orientation:+.2f}): "
+                                      "finishing the next hypothesis")
+        retried, agreement = yield from finish(list(other))
+        if agreement > orientation:
+            records, orientation = retried, agreement
     final = records[-1]
     dense = None
     if options.dense:
@@ -601,7 +650,6 @@ def _solve(problem, options, source_oracle, target_oracle):
                 yield IterationReport("refine", n_levels, n_levels, step.modes, n_points=problem.source.n_vertices,
                                       message=f"refining the dense map: {step.modes} of {step.last_modes} modes, "
                                               f"{step.changed} vertices moved")
-    orientation = orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
     return Correspondence(
         source_vertices=samples,
         target_points=final.final,
@@ -635,12 +683,24 @@ def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_co
         d_coarse, d_candidates * (scale_s / scale_t), descriptor_cost,
         source_weights=w_coarse, keep=max(4 * options.hypotheses, 8),
     )
+    # the coarse points' best self-map other than the identity (on a body: left and right swapped);
+    # each hypothesis comes with its image under it, so both turning senses are always tried
+    # (on faust_r 054 -> 056 all 16 hypotheses of the search were mirror images)
+    self_maps, _ = coarse_assignments(
+        d_coarse, d_coarse, k * scale_s**2 * np.mean((desc_s[:, None, :] - desc_s[None, :, :]) ** 2, axis=2),
+        source_weights=w_coarse, keep=2,
+    )
+    swap = next((a for a in self_maps if np.any(a != np.arange(k))), None)
     chosen: list[np.ndarray] = []
+
+    def add(verts) -> None:
+        if len(chosen) < options.hypotheses and not any(np.sum(c != verts) < 2 for c in chosen):
+            chosen.append(verts)  # one differing in one point only is left out: the optimization sorts it out
+
     for a in assignments:
-        verts = candidates[a]
-        if any(np.sum(c != verts) < 2 for c in chosen):
-            continue  # differs in one point only: the optimization will sort it out
-        chosen.append(verts)
+        add(candidates[a])
+        if swap is not None:
+            add(candidates[a][swap])
         if len(chosen) == options.hypotheses:
             break
     for verts in chosen:

@@ -127,6 +127,78 @@ def _functional_map(phi_s: FloatArray, mass_s: FloatArray, images: FloatArray, o
     return c
 
 
+def spectral_bases(source: TriMesh, target: TriMesh, modes: int) -> tuple[FloatArray, FloatArray]:
+    """The first ``modes`` eigenfunctions of both meshes, scaled to unit-area surfaces.
+
+    A millimetre mesh and a metre mesh get the same coordinates, and the transpose of a
+    functional map undoes it as for two surfaces of one size. The eigenpairs are cached per mesh.
+
+    Returns
+    -------
+    phi_s : (M_s, modes) float
+    phi_t : (M_t, modes) float
+    """
+    phi_s = laplacian_eigenpairs(source, modes)[1] * np.sqrt(source.area)
+    phi_t = laplacian_eigenpairs(target, modes)[1] * np.sqrt(target.area)
+    return phi_s, phi_t
+
+
+def zoomout(
+    phi_s: FloatArray,
+    mass_s: FloatArray,
+    phi_t: FloatArray,
+    rings: tuple[np.ndarray, np.ndarray],
+    images: FloatArray,
+    vertices: np.ndarray,
+    sizes: list[int],
+    orthogonal: bool = False,
+) -> Generator[RefineReport, None, tuple[np.ndarray, FloatArray]]:
+    """ZoomOut steps for some source vertices; a generator, one report per basis size.
+
+    Parameters
+    ----------
+    phi_s : (n, k) float
+        Source eigenfunctions at the n refined source vertices.
+    mass_s : (n,) float
+        Their areas (weights of the fit).
+    phi_t : (M_t, k) float
+        Target eigenfunctions.
+    rings : (offsets, neighbours)
+        :func:`two_rings` of the target.
+    images : (n, k) float
+        Target eigenfunctions at the current images.
+    vertices : (n,) int
+        Current target vertices of the images (where each search starts).
+    sizes : list of int
+        Basis sizes, ascending.
+    orthogonal : bool
+
+    Returns
+    -------
+    vertices : (n,) int
+        The last point map.
+    c : (k_last, k_last) float
+        The last functional map.
+    """
+    c = None
+    for k in sizes:
+        c = _functional_map(phi_s[:, :k], mass_s, images[:, :k], orthogonal)
+        # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
+        # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
+        # the source's into the target basis)
+        nearest = nearest_rows_near(phi_s[:, :k], phi_t[:, :k] @ c.T, rings, vertices)
+        changed = int(np.sum(nearest != vertices))
+        vertices, images = nearest, phi_t[nearest]
+        yield RefineReport(k, sizes[-1], changed)
+    return vertices, c
+
+
+def basis_sizes(first: int, last: int, step: int) -> list[int]:
+    """``first, first + step, ...`` up to and including ``last``."""
+    sizes = list(range(min(first, last), last + 1, max(step, 1)))
+    return sizes if sizes[-1] == last else sizes + [last]
+
+
 def iter_refine(
     source: TriMesh,
     target: TriMesh,
@@ -160,32 +232,16 @@ def iter_refine(
         raise ValueError(f"the map has {len(points)} points but {source.name} has {source.n_vertices} vertices")
     fitted = np.ones(source.n_vertices, dtype=bool) if source_mask is None else ~np.asarray(source_mask, bool)
     # at least MIN_VERTICES_PER_MODE fitted vertices a mode: more modes than that fit the noise of the map
-    last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE, target.n_vertices // MIN_VERTICES_PER_MODE), 2)
-    first = min(options.first_modes, last)
-    # eigenfunctions of the surfaces scaled to unit area: a millimetre mesh and a metre mesh
-    # get the same coordinates, and the transpose of C undoes C as for two equal sizes
-    phi_s = laplacian_eigenpairs(source, last)[1] * np.sqrt(source.area)
-    phi_t = laplacian_eigenpairs(target, last)[1] * np.sqrt(target.area)
-    mass_s = source.vertex_areas[fitted]
-    images = carry_values(target, points, phi_t)  # (M_s, k): target modes at each image
+    last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE,
+                   target.n_vertices // MIN_VERTICES_PER_MODE), 2)
+    phi_s, phi_t = spectral_bases(source, target, last)
+    images = carry_values(target, points.subset(fitted), phi_t)  # (n, k): target modes at each image
     vertices = points.nearest_vertices(target)
-    sizes = list(range(first, last + 1, max(options.step, 1)))
-    if sizes[-1] != last:
-        sizes.append(last)
-    rings = two_rings(target)
-    c = None
-    for k in sizes:
-        c = _functional_map(phi_s[fitted, :k], mass_s, images[fitted, :k], options.orthogonal)
-        # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
-        # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
-        # the source's into the target basis)
-        nearest = nearest_rows_near(phi_s[fitted, :k], phi_t[:, :k] @ c.T, rings, vertices[fitted])
-        changed = int(np.sum(nearest != vertices[fitted]))
-        vertices = vertices.copy()
-        vertices[fitted] = nearest
-        images = images.copy()
-        images[fitted] = phi_t[nearest]
-        yield RefineReport(k, last, changed)
+    sizes = basis_sizes(options.first_modes, last, options.step)
+    fitted_vertices, c = yield from zoomout(phi_s[fitted], source.vertex_areas[fitted], phi_t, two_rings(target),
+                                            images, vertices[fitted], sizes, options.orthogonal)
+    vertices = vertices.copy()
+    vertices[fitted] = fitted_vertices
     refined = SurfacePoints.from_vertices(target, vertices)
     if options.sub_vertex:
         refined = _project_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)

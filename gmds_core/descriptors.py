@@ -1,0 +1,147 @@
+"""Wave kernel signature (Aubry et al. 2011), and how well a map carries it: a check of hypotheses.
+
+Geodesic distances cannot tell the front of a body from its back any better than its left
+from its right: a person is nearly symmetric both ways, so a map turned round the vertical axis
+(front onto back and left onto right at once) keeps the geodesics and the orientation of the
+surface, and its stress at 20 coarse points is as low as the right map's (faust_r: 0.0178
+against 0.0204 on 002 -> 007). Local shape tells them apart (toes against heels, the face
+against the back of the head), and the signature sees it once the coarse map is spread over the
+surface and sharpened: eq. (6) from the coarse points to a thousand source vertices, a short
+ZoomOut, then the gap between the signatures of each vertex and of its image. The signature
+only chooses between hypotheses; as a term of the stress it pulled points to look-alike
+places (docs/accuracy.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .commute_time import laplacian_eigenpairs
+from .dense_map import dense_map
+from .geodesics import GeodesicOracle
+from .mesh import TriMesh
+from .refine import basis_sizes, spectral_bases, two_rings, zoomout
+from .surface_points import SurfacePoints
+from .texture_transfer import carry_values
+from .typed import FloatArray, IndexArray
+
+__all__ = ["SignatureCheck", "wave_kernel_signature"]
+
+
+def wave_kernel_signature(mesh: TriMesh, modes: int = 120, energies: int = 32) -> FloatArray:
+    """Logarithm of the wave kernel signature of every vertex, scale-free.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+    modes : int
+        Laplacian eigenpairs used (the constant one included).
+    energies : int
+        Log-energies sampled evenly between the logs of the second and the last eigenvalue.
+
+    Returns
+    -------
+    (M, energies) float
+        ``log sum_k phi_k(x)^2 exp(-(e - log lambda_k)^2 / 2 sigma^2)``, each column divided by
+        its sum over k of the Gaussian weights, on the surface scaled to unit area (a uniformly
+        scaled copy has the same signature).
+    """
+    modes = min(modes, mesh.n_vertices - 1)
+    values, vectors = laplacian_eigenpairs(mesh, modes)
+    values, vectors = values[1:] * mesh.area, vectors[:, 1:] ** 2 * mesh.area
+    log_values = np.log(np.maximum(values, 1e-12))
+    e = np.linspace(log_values[0], log_values[-1], energies)
+    sigma = 7.0 * (e[1] - e[0]) if energies > 1 else 1.0
+    weights = np.exp(-((e[None, :] - log_values[:, None]) ** 2) / (2 * sigma**2))  # (k, energies)
+    # a floor keeps the logs finite where every mode vanishes
+    return np.log(np.maximum((vectors @ weights) / weights.sum(axis=0), 1e-12))
+
+
+class SignatureCheck:
+    """Scores coarse hypotheses by the signature gap of their spread and sharpened maps.
+
+    Parameters
+    ----------
+    source, target : TriMesh
+    probe : (p,) int
+        Source vertices the maps are spread to and scored at.
+    modes : int
+        Eigenpairs of the signatures (those of the refinement, so they are computed once).
+    zoomout_modes : tuple of int
+        First and last basis size of the short ZoomOut, in steps of 5.
+    """
+
+    def __init__(self, source: TriMesh, target: TriMesh, probe: IndexArray, modes: int = 120,
+                 zoomout_modes: tuple[int, int] = (10, 40)) -> None:
+        self.source, self.target, self.probe = source, target, np.asarray(probe, dtype=np.int64)
+        modes = min(modes, source.n_vertices - 1, target.n_vertices - 1)
+        self._signature_s = wave_kernel_signature(source, modes)[self.probe]
+        self._signature_t = wave_kernel_signature(target, modes)
+        last = min(zoomout_modes[1], modes)
+        phi_s, self._phi_t = spectral_bases(source, target, modes)
+        self._phi_s = phi_s[self.probe]
+        self._sizes = basis_sizes(zoomout_modes[0], last, 5)
+        self._rings = two_rings(target)
+        self._areas = source.vertex_areas[self.probe]
+        # small triangles of probe vertices: each with its two nearest probe neighbours in space
+        positions = source.vertices[self.probe]
+        _, near = cKDTree(positions).query(positions, k=3)
+        self._triangles = near  # (p, 3): the vertex itself first
+        normals = vertex_normals(source)[self.probe]
+        self._source_turn = _turn(positions, near, normals)
+        self._target_normals = vertex_normals(target)
+
+    def gap(self, source_rows: FloatArray, target_oracle: GeodesicOracle, points: SurfacePoints) -> tuple[float, float]:
+        """Signature gap and orientation agreement of one hypothesis at the probe vertices.
+
+        Parameters
+        ----------
+        source_rows : (n, M_s) float
+            Source distances from the hypothesis' n samples, in target units.
+        target_oracle : GeodesicOracle
+        points : SurfacePoints
+            The n samples' images.
+
+        Returns
+        -------
+        gap : float
+            Area-weighted mean squared gap of the log signatures: lower for the map that
+            carries local shape onto like shape.
+        orientation : float
+            In [-1, 1]: how many small probe triangles keep their turning sense (weighted by
+            how far from flat they are), near 1 for a right map and -1 for a mirror image. Unlike
+            the test at 20 coarse points, it sees the whole spread map.
+        """
+        spread = dense_map(source_rows[:, self.probe], target_oracle, points)
+        steps = zoomout(self._phi_s, self._areas, self._phi_t, self._rings,
+                        carry_values(self.target, spread, self._phi_t), spread.nearest_vertices(self.target),
+                        self._sizes)
+        while True:
+            try:
+                next(steps)
+            except StopIteration as done:
+                vertices, _ = done.value
+                break
+        gap = np.sum((self._signature_s - self._signature_t[vertices]) ** 2, axis=1)
+        turn_t = _turn(self.target.vertices[vertices], self._triangles, self._target_normals[vertices])
+        weight = np.abs(self._source_turn)
+        orientation = float(np.sum(weight * np.sign(self._source_turn) * np.sign(turn_t)) / max(weight.sum(), 1e-300))
+        return float(np.average(gap, weights=self._areas)), orientation
+
+
+def vertex_normals(mesh: TriMesh) -> FloatArray:
+    """(M, 3) float: area-weighted outward vertex normals (faces turned by their piece's orientation)."""
+    weighted = mesh.face_normals * (mesh.face_areas * mesh.orientation_signs)[:, None]
+    normals = np.zeros((mesh.n_vertices, 3))
+    for corner in range(3):
+        np.add.at(normals, mesh.faces[:, corner], weighted)
+    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+
+
+def _turn(positions: FloatArray, triangles: IndexArray, normals: FloatArray) -> FloatArray:
+    """Signed sine of the turn of each small triangle (rows of point ids) about the normal at its first point."""
+    a, b = positions[triangles[:, 1]] - positions[triangles[:, 0]], positions[triangles[:, 2]] - positions[triangles[:, 0]]
+    cross = np.einsum("nx,nx->n", np.cross(a, b), normals)
+    norms = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+    return np.divide(cross, norms, out=np.zeros_like(cross), where=norms > 0)
