@@ -134,7 +134,9 @@ def analyse(
     yield IterationReport("analysis", n_points=n, message="target patches around the embedded points")
     target_labels = np.argmin(vertex_point_distances(target_oracle, points), axis=0)
     yield IterationReport("analysis", n_points=n, message="per-point distortion")
-    d_s = source_rows[:, samples]
+    # source lengths in target units, as the solver has them
+    size_ratio = np.sqrt(target_oracle.mesh.area / source_oracle.mesh.area)
+    d_s = source_rows[:, samples] * size_ratio
     d_s = 0.5 * (d_s + d_s.T)
     d_q = pair_distances(target_oracle, points).distances
     weights = corr.weights if np.shape(corr.weights) == (n, n) else np.ones((n, n))
@@ -142,7 +144,7 @@ def analyse(
     dense = corr.dense
     if dense is None:
         yield IterationReport("analysis", n_points=n, message="dense map of every source vertex")
-        dense = dense_map(source_rows, target_oracle, points, neighbours=neighbours)
+        dense = dense_map(source_rows * size_ratio, target_oracle, points, neighbours=neighbours)
     errors = report = None
     at_samples = True
     if truth is not None:
