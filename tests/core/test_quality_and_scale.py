@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
@@ -92,12 +90,15 @@ def test_a_mirrored_map_is_doubtful_and_says_what_to_try(poses):
 
 @needs_data
 @pytest.mark.slow
-def test_the_flipped_face_identity_is_flagged():
-    """generic_neutral_mesh -> identity000 comes out as its mirror image (docs/accuracy.md)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        neutral = read_mesh(DATA / "faces/generic_neutral_mesh.obj")
-        other = read_mesh(DATA / "faces/identity000.obj")
-    corr = match(neutral, other, n_samples=100, levels=6)
+def test_seeds_on_the_mirror_images_give_a_map_flagged_doubtful():
+    """Seeds are the user's word: clicked on the wrong side, they give a mirror image, which is flagged."""
+    folder = DATA / "sumner"
+    source = read_mesh(folder / "cat-poses/cat-reference.obj")
+    target = read_mesh(folder / "cat-poses/cat-02.obj")
+    mirror = np.loadtxt(folder / "symmetry/cat.sym", dtype=np.int64)
+    seeds = np.array([4853, 7205, 4260, 5991])  # the pairs of issue 13, item 5
+    corr = match(source, target, n_samples=100, levels=6, seeds=(seeds, mirror[seeds]))
     assert corr.quality.doubtful
     assert corr.quality.orientation < 0
+    right = match(source, target, n_samples=100, levels=6, seeds=(seeds, seeds))
+    assert not right.quality.doubtful
