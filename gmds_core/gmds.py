@@ -555,13 +555,15 @@ def _solve(problem, options, source_oracle, target_oracle):
                            record.iterations)
 
     # -- coarsest level: seeds, or the best of several automatic hypotheses
-    candidates = swap = None
+    candidates = None
     if seeded:
         starts = [SurfacePoints.from_vertices(target, problem.seed_target)]
     else:
         candidates = farthest_point_sampling(target_oracle, min(options.target_candidates, target.n_vertices), rng=rng)
-        starts, swap = _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse],
-                                         d_raw[:coarse, :coarse], weights[:coarse, :coarse], options)
+        starts = list(
+            _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
+                              weights[:coarse, :coarse], options)
+        )
     yield IterationReport("initialization", 1, n_levels, n_points=coarse,
                           message=f"{len(starts)} coarse hypotheses")
     ranked: list[tuple[tuple[bool, float], list[LevelRecord]]] = []
@@ -571,16 +573,11 @@ def _solve(problem, options, source_oracle, target_oracle):
         yield IterationReport("initialization", 1, n_levels, message="wave kernel signatures of both meshes")
         m_s = problem.source.n_vertices
         check = SignatureCheck(problem.source, target, rng.choice(m_s, min(options.signature_probe, m_s), replace=False))
-    def probe(start: SurfacePoints):
-        """The probed levels from a coarse start."""
+    for start in starts:
         trial = [(yield from optimize_level(1, start, sizes[0], "initialization"))]
         for level in range(2, probe_levels + 1):
             size = sizes[level - 1]
             trial.append((yield from optimize_level(level, extend(trial[-1], size), size, "initialization")))
-        return trial
-
-    for start in starts:
-        trial = yield from probe(start)
         last = trial[-1]
         if check is None:
             agreement, score = orientation_agreement(
@@ -627,18 +624,14 @@ def _solve(problem, options, source_oracle, target_oracle):
 
     records, orientation = yield from finish(records)
     # mirrored in whole or in part at the end although the hypothesis kept the orientation at 20
-    # points. First the finished map's own coarse images with left and right swapped (a mirror
-    # image that is right up to the mirror: faust_r 053 -> 063 had 0.025 symmetric error), then
-    # the next hypotheses; the finished map keeping the orientation best is kept
-    swapped = [] if swap is None else [records[-1].final.subset(swap)]  # a coarse start, to be probed
-    others = [list(trial) for _, trial in ranked[1:]]  # probed already
-    for _ in range(options.retries if options.prefer_orientation else 0):
-        if orientation >= DOUBTFUL_ORIENTATION or not (swapped or others):
+    # points: the next hypotheses are finished too, and the one keeping the orientation best is kept
+    for rank, other in ranked[1 : 1 + options.retries] if options.prefer_orientation else ():
+        if orientation >= DOUBTFUL_ORIENTATION:
             break
-        yield IterationReport("repair", 1, n_levels, message=f"the map turns the surface over (orientation "
-                              f"agreement {orientation:+.2f}): finishing another hypothesis")
-        trial = (yield from probe(swapped.pop())) if swapped else others.pop(0)
-        retried, agreement = yield from finish(trial)
+        yield IterationReport("repair", len(other), n_levels, n_points=len(other[-1].source_vertices),
+                              message=f"the map turns the surface over (orientation agreement {orientation:+.2f}): "
+                                      "finishing the next hypothesis")
+        retried, agreement = yield from finish(list(other))
         if agreement > orientation:
             records, orientation = retried, agreement
     final = records[-1]
@@ -710,7 +703,8 @@ def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_co
             add(candidates[a][swap])
         if len(chosen) == options.hypotheses:
             break
-    return [SurfacePoints.from_vertices(target, verts) for verts in chosen], swap
+    for verts in chosen:
+        yield SurfacePoints.from_vertices(target, verts)
 
 
 def match(
