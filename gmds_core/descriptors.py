@@ -72,6 +72,9 @@ class SignatureCheck:
         First and last basis size of the short ZoomOut, in steps of 5.
     """
 
+    #: meshes with fewer vertices are ranked by distortion: too few modes for a signature
+    MIN_VERTICES = 100
+
     def __init__(self, source: TriMesh, target: TriMesh, probe: IndexArray, modes: int = 120,
                  zoomout_modes: tuple[int, int] = (10, 40)) -> None:
         self.source, self.target, self.probe = source, target, np.asarray(probe, dtype=np.int64)

@@ -569,7 +569,8 @@ def _solve(problem, options, source_oracle, target_oracle):
     ranked: list[tuple[tuple[bool, float], list[LevelRecord]]] = []
     probe_levels = 1 if len(starts) == 1 else min(options.probe_levels, n_levels)
     check = None
-    if len(starts) > 1 and problem.source_mask is None and options.signature_probe > 0:
+    if (len(starts) > 1 and problem.source_mask is None and options.signature_probe > 0
+            and min(problem.source.n_vertices, target.n_vertices) > SignatureCheck.MIN_VERTICES):
         yield IterationReport("initialization", 1, n_levels, message="wave kernel signatures of both meshes")
         m_s = problem.source.n_vertices
         check = SignatureCheck(problem.source, target, rng.choice(m_s, min(options.signature_probe, m_s), replace=False))
