@@ -937,9 +937,12 @@ def _points_inward(mesh: TriMesh) -> bool:
     return signed_volume < 0
 
 
-def _describe_duplicates(duplicates: IndexArray) -> str:
-    return (f"{len(duplicates)} vertices sit exactly on another vertex (0-based ids "
-            f"{_ids(duplicates)}), so the surface is cut open there")
+def _describe_duplicates(duplicates: IndexArray, mesh: TriMesh) -> str:
+    where = f"{len(duplicates)} vertices sit exactly on another vertex (0-based ids {_ids(duplicates)})"
+    if np.isin(duplicates, mesh.boundary_vertices).any():
+        return f"{where}, so the surface is cut open there"
+    # each has a closed ring of faces of its own (the remeshed FAUST scans): no cut, a touching point
+    return f"{where}, each with a closed ring of faces of its own, so the surface touches itself there"
 
 
 def _describe_misoriented(count: int) -> str:
@@ -1033,7 +1036,7 @@ def check_mesh(mesh: TriMesh) -> list[str]:
         problems.append(_describe_nonmanifold(n_nonmanifold))
     duplicates = _duplicate_vertices(mesh)
     if len(duplicates):
-        problems.append(_describe_duplicates(duplicates))
+        problems.append(_describe_duplicates(duplicates, mesh))
     n_misoriented = _misoriented_edge_count(mesh)
     if n_misoriented:
         problems.append(_describe_misoriented(n_misoriented))
@@ -1220,12 +1223,15 @@ def _checked_mesh(raw: _RawMesh, path: Path, *, largest_component: bool, repair:
 
     duplicates = _duplicate_vertices(mesh)
     if len(duplicates):
-        problem = _describe_duplicates(duplicates)
+        problem = _describe_duplicates(duplicates, mesh)
         if not repair:
             raise _error(path, problem, "Weld them (merge by distance) in a mesh editor, or read "
                          "with repair=True to accept them")
-        notes.append(f"{path}: {problem}; kept so vertex ids match the file, but geodesics go "
-                     "around the cut: weld them in a mesh editor if it is not meant to be there")
+        if "cut open" in problem:
+            notes.append(f"{path}: {problem}; kept so vertex ids match the file, but geodesics go "
+                         "around the cut: weld them in a mesh editor if it is not meant to be there")
+        else:
+            notes.append(f"{path}: {problem}; kept as they are (geodesics are not affected)")
 
     n_misoriented = _misoriented_edge_count(mesh)
     if n_misoriented:

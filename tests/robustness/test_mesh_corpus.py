@@ -18,6 +18,7 @@ from gmds_core.mesh import TriMesh
 from gmds_core.mesh_io import check_mesh, read_mesh, write_mesh
 from gmds_core.shapes import icosphere
 
+from ..conftest import DATA, needs_data
 from .conftest import obj_text, write
 
 SPHERE = icosphere(1)
@@ -72,11 +73,21 @@ def test_duplicate_vertices_warn_and_keep_ids(tmp_path):
     first = np.flatnonzero((faces == 0).any(axis=1))[:2]
     faces[first] = np.where(faces[first] == 0, len(SPHERE.vertices), faces[first])
     path = write(tmp_path, "dup.obj", obj_text(vertices, faces))
-    with pytest.warns(MeshWarning, match="sit exactly on another vertex"):
+    with pytest.warns(MeshWarning, match="sit exactly on another vertex.*cut open"):
         mesh = read_mesh(path)
     assert mesh.n_vertices == len(vertices)
     with pytest.raises(MeshError, match="Weld them"):
         read_mesh(path, repair=False)
+
+
+@needs_data
+def test_coincident_vertices_with_closed_rings_are_not_called_a_cut():
+    """tr_reg_007 of faust_r: vertex 4998 sits on vertex 1937, each with a closed ring of faces."""
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        read_mesh(DATA / "faust_r/meshes/tr_reg_007.off")
+    text = " ".join(str(w.message) for w in seen)
+    assert "touches itself" in text and "cut open" not in text
 
 
 def test_inconsistent_orientation_warns(tmp_path):
