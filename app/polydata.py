@@ -6,27 +6,14 @@ import numpy as np
 import pyvista as pv
 
 from gmds_core import TriMesh
+from gmds_core.mesh import vertex_normals as core_vertex_normals
 
 __all__ = ["cross_segments", "mesh_polydata", "vertex_normals"]
 
 
 def vertex_normals(mesh: TriMesh) -> np.ndarray:
-    """Area-weighted unit vertex normals.
-
-    Parameters
-    ----------
-    mesh : TriMesh
-
-    Returns
-    -------
-    (M, 3) float32
-    """
-    normals = np.zeros((mesh.n_vertices, 3))
-    raw = mesh.face_normals_raw  # length = twice the area: area weighting for free
-    for corner in range(3):
-        np.add.at(normals, mesh.faces[:, corner], raw)
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    return np.divide(normals, length, out=np.zeros_like(normals), where=length > 0).astype(np.float32)
+    """(M, 3) float32 area-weighted unit vertex normals (:func:`gmds_core.mesh.vertex_normals`) for VTK."""
+    return core_vertex_normals(mesh).astype(np.float32)
 
 
 def mesh_polydata(mesh: TriMesh) -> pv.PolyData:

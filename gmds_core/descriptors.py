@@ -19,8 +19,10 @@ from scipy.spatial import cKDTree
 
 from .commute_time import laplacian_eigenpairs
 from .dense_map import dense_map
+from .generators import run_to_end
 from .geodesics import GeodesicOracle
-from .mesh import TriMesh
+from .mesh import TriMesh, vertex_normals
+from .orientation import signed_sine
 from .refine import basis_sizes, spectral_bases, two_rings, zoomout
 from .surface_points import SurfacePoints
 from .texture_transfer import carry_values
@@ -91,9 +93,9 @@ class SignatureCheck:
         positions = source.vertices[self.probe]
         _, near = cKDTree(positions).query(positions, k=3)
         self._triangles = near  # (p, 3): the vertex itself first
-        normals = vertex_normals(source)[self.probe]
+        normals = vertex_normals(source, outward=True)[self.probe]
         self._source_turn = _turn(positions, near, normals)
-        self._target_normals = vertex_normals(target)
+        self._target_normals = vertex_normals(target, outward=True)
 
     def gap(self, source_rows: FloatArray, target_oracle: GeodesicOracle, points: SurfacePoints) -> tuple[float, float]:
         """Signature gap and orientation agreement of one hypothesis at the probe vertices.
@@ -117,15 +119,9 @@ class SignatureCheck:
             the test at 20 coarse points, it sees the whole spread map.
         """
         spread = dense_map(source_rows[:, self.probe], target_oracle, points)
-        steps = zoomout(self._phi_s, self._areas, self._phi_t, self._rings,
-                        carry_values(self.target, spread, self._phi_t), spread.nearest_vertices(self.target),
-                        self._sizes)
-        while True:
-            try:
-                next(steps)
-            except StopIteration as done:
-                vertices, _ = done.value
-                break
+        vertices, _ = run_to_end(zoomout(self._phi_s, self._areas, self._phi_t, self._rings,
+                                         carry_values(self.target, spread, self._phi_t),
+                                         spread.nearest_vertices(self.target), self._sizes))
         gap = np.sum((self._signature_s - self._signature_t[vertices]) ** 2, axis=1)
         turn_t = _turn(self.target.vertices[vertices], self._triangles, self._target_normals[vertices])
         weight = np.abs(self._source_turn)
@@ -133,18 +129,7 @@ class SignatureCheck:
         return float(np.average(gap, weights=self._areas)), orientation
 
 
-def vertex_normals(mesh: TriMesh) -> FloatArray:
-    """(M, 3) float: area-weighted outward vertex normals (faces turned by their piece's orientation)."""
-    weighted = mesh.face_normals * (mesh.face_areas * mesh.orientation_signs)[:, None]
-    normals = np.zeros((mesh.n_vertices, 3))
-    for corner in range(3):
-        np.add.at(normals, mesh.faces[:, corner], weighted)
-    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-
-
 def _turn(positions: FloatArray, triangles: IndexArray, normals: FloatArray) -> FloatArray:
     """Signed sine of the turn of each small triangle (rows of point ids) about the normal at its first point."""
-    a, b = positions[triangles[:, 1]] - positions[triangles[:, 0]], positions[triangles[:, 2]] - positions[triangles[:, 0]]
-    cross = np.einsum("nx,nx->n", np.cross(a, b), normals)
-    norms = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
-    return np.divide(cross, norms, out=np.zeros_like(cross), where=norms > 0)
+    corner = positions[triangles[:, 0]]
+    return signed_sine(positions[triangles[:, 1]] - corner, positions[triangles[:, 2]] - corner, normals)

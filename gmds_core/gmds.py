@@ -18,6 +18,7 @@ from .dense_map import dense_map
 from .descriptors import SignatureCheck
 from .embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
 from .errors import GMDSError
+from .generators import run_to_end
 from .geodesics import GEODESIC_METHODS, GeodesicOracle
 from .initialization import coarse_assignments, distance_quantiles, interpolate_points
 from .mesh import TriMesh
@@ -739,9 +740,4 @@ def match(
     """
     options = replace(options or GMDSOptions(), **option_overrides)
     seed_s, seed_t = seeds if seeds is not None else (None, None)
-    steps = iter_match(GMDSProblem(source, target, source_mask, seed_s, seed_t), options)
-    while True:
-        try:
-            next(steps)
-        except StopIteration as done:
-            return done.value
+    return run_to_end(iter_match(GMDSProblem(source, target, source_mask, seed_s, seed_t), options))

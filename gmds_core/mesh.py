@@ -11,7 +11,7 @@ from scipy.sparse.csgraph import connected_components
 
 from .typed import FloatArray, IndexArray
 
-__all__ = ["TriMesh"]
+__all__ = ["TriMesh", "vertex_normals"]
 
 
 def _read_only(array: np.ndarray, dtype) -> np.ndarray:
@@ -376,6 +376,31 @@ class TriMesh:
             self.vertices[original_ids], remap[faces], name=name or f"{self.name} (cropped)"
         )
         return sub, original_ids
+
+
+def vertex_normals(mesh: TriMesh, outward: bool = False) -> FloatArray:
+    """Area-weighted unit vertex normals.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+    outward : bool
+        Turn faces listed against the orientation of most of their piece first
+        (:attr:`TriMesh.orientation_signs`), so every normal points the way its piece does.
+
+    Returns
+    -------
+    (M, 3) float
+        Zero at vertices of no face (or whose faces cancel).
+    """
+    raw = mesh.face_normals_raw  # length = twice the area: area weighting for free
+    if outward:
+        raw = raw * mesh.orientation_signs[:, None]
+    normals = np.zeros((mesh.n_vertices, 3))
+    for corner in range(3):
+        np.add.at(normals, mesh.faces[:, corner], raw)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    return np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
 
 
 def _propagate_parity(nbr_face: IndexArray, same: np.ndarray) -> tuple[np.ndarray, IndexArray]:

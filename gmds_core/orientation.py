@@ -30,9 +30,13 @@ def _turns(mesh: TriMesh, faces: IndexArray, corner_distances: FloatArray, j: In
     rows = np.arange(len(faces))
     g_j = np.einsum("nc,ncx->nx", corner_distances[rows, j], grads)
     g_k = np.einsum("nc,ncx->nx", corner_distances[rows, k], grads)
-    normals = mesh.face_normals[faces] * mesh.orientation_signs[faces, None]
-    cross = np.einsum("nx,nx->n", np.cross(g_j, g_k), normals)
-    norms = np.linalg.norm(g_j, axis=1) * np.linalg.norm(g_k, axis=1)
+    return signed_sine(g_j, g_k, mesh.face_normals[faces] * mesh.orientation_signs[faces, None])
+
+
+def signed_sine(a: FloatArray, b: FloatArray, normals: FloatArray) -> FloatArray:
+    """(n,) float: sine of the angle turning ``a`` into ``b`` about ``normals``, all (n, 3); 0 where one is 0."""
+    cross = np.einsum("nx,nx->n", np.cross(a, b), normals)
+    norms = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
     return np.divide(cross, norms, out=np.zeros_like(cross), where=norms > 0)
 
 

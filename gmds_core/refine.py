@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from .commute_time import laplacian_eigenpairs
+from .generators import run_to_end
 from .mesh import TriMesh
 from .surface_points import SurfacePoints
 from .texture_transfer import carry_values
@@ -313,9 +314,4 @@ def refine_map(
     source_mask: BoolArray | None = None,
 ) -> SurfacePoints:
     """:func:`iter_refine` run to the end."""
-    steps = iter_refine(source, target, points, options, source_mask=source_mask)
-    while True:
-        try:
-            next(steps)
-        except StopIteration as done:
-            return done.value
+    return run_to_end(iter_refine(source, target, points, options, source_mask=source_mask))

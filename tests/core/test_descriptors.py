@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from gmds_core.descriptors import SignatureCheck, vertex_normals, wave_kernel_signature
+from gmds_core.descriptors import SignatureCheck, wave_kernel_signature
 from gmds_core.geodesics import GeodesicOracle
-from gmds_core.mesh import TriMesh
+from gmds_core.mesh import TriMesh, vertex_normals
 from gmds_core.sampling import farthest_point_sampling
 from gmds_core.shapes import humanoid, icosphere
 from gmds_core.surface_points import SurfacePoints
@@ -27,7 +27,7 @@ def test_signatures_do_not_change_with_the_size_of_the_mesh(poses):
 
 def test_vertex_normals_point_outwards_on_a_sphere():
     sphere = icosphere(3)
-    normals = vertex_normals(sphere)
+    normals = vertex_normals(sphere, outward=True)
     radial = sphere.vertices / np.linalg.norm(sphere.vertices, axis=1, keepdims=True)
     assert np.all(np.einsum("nx,nx->n", normals, radial) > 0.99)
 
