@@ -122,6 +122,21 @@ class SignatureCheck:
         vertices, _ = run_to_end(zoomout(self._phi_s, self._areas, self._phi_t, self._rings,
                                          carry_values(self.target, spread, self._phi_t),
                                          spread.nearest_vertices(self.target), self._sizes))
+        return self.score(vertices)
+
+    def score(self, vertices: IndexArray) -> tuple[float, float]:
+        """Signature gap and orientation agreement of a map given at the probe vertices.
+
+        Parameters
+        ----------
+        vertices : (p,) int
+            Target vertex of each probe vertex.
+
+        Returns
+        -------
+        gap, orientation : float
+            As :meth:`gap` returns them.
+        """
         gap = np.sum((self._signature_s - self._signature_t[vertices]) ** 2, axis=1)
         turn_t = _turn(self.target.vertices[vertices], self._triangles, self._target_normals[vertices])
         weight = np.abs(self._source_turn)
