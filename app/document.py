@@ -21,7 +21,7 @@ from .truth_spec import TruthSpec
 __all__ = ["ROLES", "Document", "read_truth"]
 
 ROLES = ("source", "target")
-#: fewer seed pairs leave the coarsest level (made of the seeds) with too few pairs to match
+#: fewer seed pairs cannot place a start of their own (eq. 6 needs three distances to fix a point)
 MIN_SEEDS = 3
 
 
@@ -280,7 +280,7 @@ class Document(QObject):
             raise GMDSError("open a source and a target mesh first (File > Open)")
         if 0 < len(self._seeds) < MIN_SEEDS:
             raise GMDSError(
-                f"{len(self._seeds)} seed pair(s): the coarsest level starts from the seeds alone, "
+                f"{len(self._seeds)} seed pair(s): a start is placed from the seeds by their distances, "
                 f"so give at least {MIN_SEEDS} pairs (or none for the automatic start)"
             )
         seeds = (self._seeds.source, self._seeds.target) if len(self._seeds) else (None, None)

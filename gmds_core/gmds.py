@@ -15,6 +15,7 @@ from threadpoolctl import threadpool_limits
 from .commute_time import commute_time_embedding
 from .correspondence import Correspondence, LevelRecord
 from .dense_map import dense_map
+from .distance_interpolation import vertex_point_distances
 from .descriptors import SignatureCheck
 from .embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
 from .errors import GMDSError
@@ -38,6 +39,11 @@ from .typed import BoolArray, IndexArray
 __all__ = ["GMDSOptions", "GMDSProblem", "IterationReport", "iter_match", "match"]
 
 MASK_CRITERIA = ("full", "boundary")
+#: how far (over the square root of the target's area) the seeds' images may lie from the seeds
+#: for a map to count as keeping them: seeds are clicks, a few per cent off; a right map at 20
+#: samples is itself 0.05 off; a mirror image or a front-to-back map puts a hand or the face
+#: 0.2-0.5 away
+SEED_SLACK = 0.1
 
 
 @dataclass(frozen=True)
@@ -262,7 +268,11 @@ class GMDSProblem:
     source_mask : (M_s,) bool or None
         True on the source vertices of a removed region (the lips).
     seed_source, seed_target : (k,) int or None
-        Seed pairs: the coarsest level starts with ``seed_source[i]`` on ``seed_target[i]``.
+        Seed pairs, ``seed_source[i]`` about on ``seed_target[i]`` (a user's clicks, a few per
+        cent off). They choose the start: the automatic hypotheses are searched as without
+        seeds, one more is placed from the seeds (eq. 6), and the map kept is one that puts the
+        seeds' images within :data:`SEED_SLACK` of their targets, an automatic one when any does.
+        The seeds do not pin the map: it settles where the surfaces fit.
     """
 
     source: TriMesh
@@ -368,7 +378,8 @@ def _source_setup(problem: GMDSProblem, options: GMDSOptions, rng, full: Geodesi
     """Samples on the (cropped) source, their distances and the pair weights."""
     n = options.n_samples
     source = problem.source
-    first = problem.seed_source
+    # the samples are those of the automatic match: seeds choose between starts (see _solve)
+    first = None
     if problem.source_mask is None:
         if n > source.n_vertices:
             raise GMDSError(f"{n} samples asked but {source.name} has only {source.n_vertices} vertices")
@@ -380,10 +391,9 @@ def _source_setup(problem: GMDSProblem, options: GMDSOptions, rng, full: Geodesi
     local = GeodesicOracle(cropped, options.geodesics)
     to_local = -np.ones(source.n_vertices, dtype=np.int64)
     to_local[ids] = np.arange(len(ids))
-    local_first = None if first is None else to_local[first]
-    if local_first is not None and np.any(local_first < 0):
+    if problem.seed_source is not None and np.any(to_local[problem.seed_source] < 0):
         raise GMDSError("a seed lies on a piece the mask cuts off: move it to the main part")
-    local_samples = farthest_point_sampling(local, n, first=local_first, rng=rng)
+    local_samples = farthest_point_sampling(local, n, rng=rng)
     samples = ids[local_samples]
     d_cropped = local.pairwise(local_samples)
     if options.mask_criterion == "full":
@@ -447,7 +457,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     target_oracle = _reusable(target_oracle, target, options.geodesics)
 
     seeded = problem.seed_source is not None
-    coarse = min(len(problem.seed_source) if seeded else options.coarse_points, len(samples))
+    coarse = min(options.coarse_points, len(samples))
     sizes = level_sizes(len(samples), options.levels, coarse)
     if sizes[0] > coarse:  # levels=1: the start still fixes only the coarse points, then eq. (6) adds the rest
         sizes = [coarse] + sizes
@@ -564,22 +574,26 @@ def _solve(problem, options, source_oracle, target_oracle):
         return LevelRecord(record.source_vertices, record.initial, points, final.value, final.distortion,
                            record.iterations)
 
-    def refining(steps, what: str):
+    def seed_offset(images: SurfacePoints) -> float:
+        """Mean distance of the seeds' images from their targets, over the square root of the target's area."""
+        apart = vertex_point_distances(target_oracle, images, problem.seed_target)
+        return float(np.mean(np.diag(apart)) / np.sqrt(target.area))
+
+    def refining(steps, what: str, stage: str = "refine", level: int = n_levels):
         """Refinement steps as reports; returns the refined map."""
         while True:
             try:
                 step = next(steps)
             except StopIteration as done:
                 return done.value
-            yield IterationReport("refine", n_levels, n_levels, step.modes, n_points=problem.source.n_vertices,
+            yield IterationReport(stage, level, n_levels, step.modes, n_points=problem.source.n_vertices,
                                   message=f"{what}: {step.modes} of {step.last_modes} modes, {step.changed} vertices moved")
 
-    def second_start(dense: SurfacePoints, final: LevelRecord, orientation: float):
+    def second_start(dense: SurfacePoints, final: LevelRecord, orientation: float, other: SurfacePoints):
         """The signatures' map against GMDS's (:mod:`~gmds_core.second_start`); the kept map, record, orientation."""
-        yield IterationReport("refine", n_levels, n_levels, message="a second map, from the signatures alone")
-        other = yield from refining(iter_signature_map(problem.source, target), "refining the signatures' map")
-        scores = [score_map(check, d_source, weights, target_oracle, samples, m) for m in (dense, other)]
-        kept = better_map(scores)
+        scores = [score_map(check, d_source, weights, target_oracle, samples, m,
+                            seed_offset(m.subset(problem.seed_source)) if seeded else 0.0) for m in (dense, other)]
+        kept = better_map(scores, SEED_SLACK)
         yield IterationReport("refine", n_levels, n_levels, message=(
             f"kept the {('GMDS', 'signatures')[kept]} map (signature gap x distortion "
             f"{scores[0].gap * scores[0].distortion:.4f} against {scores[1].gap * scores[1].distortion:.4f}, "
@@ -593,45 +607,62 @@ def _solve(problem, options, source_oracle, target_oracle):
 
     # -- coarsest level: seeds, or the best of several automatic hypotheses
     candidates = None
-    if seeded:
-        starts = [SurfacePoints.from_vertices(target, problem.seed_target)]
-    else:
-        candidates = farthest_point_sampling(target_oracle, min(options.target_candidates, target.n_vertices), rng=rng)
-        starts = list(
-            _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
-                              weights[:coarse, :coarse], options)
-        )
-    yield IterationReport("initialization", 1, n_levels, n_points=coarse,
-                          message=f"{len(starts)} coarse hypotheses")
-    ranked: list[tuple[tuple[bool, float], list[LevelRecord]]] = []
-    probe_levels = 1 if len(starts) == 1 else min(options.probe_levels, n_levels)
-    check = None
-    if (len(starts) > 1 and problem.source_mask is None and options.signature_probe > 0
-            and min(problem.source.n_vertices, target.n_vertices) > SignatureCheck.MIN_VERTICES):
+    candidates = farthest_point_sampling(target_oracle, min(options.target_candidates, target.n_vertices), rng=rng)
+    starts = list(
+        _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
+                          weights[:coarse, :coarse], options)
+    )
+    check = signature_map = None
+    if options.signature_probe > 0 and min(problem.source.n_vertices, target.n_vertices) > SignatureCheck.MIN_VERTICES:
         yield IterationReport("initialization", 1, n_levels, message="wave kernel signatures of both meshes")
-        m_s = problem.source.n_vertices
-        check = SignatureCheck(problem.source, target, rng.choice(m_s, min(options.signature_probe, m_s), replace=False))
+        # probed where the map is asked for: outside the mask
+        kept = np.flatnonzero(~problem.source_mask) if problem.source_mask is not None \
+            else np.arange(problem.source.n_vertices)
+        check = SignatureCheck(problem.source, target,
+                               rng.choice(kept, min(options.signature_probe, len(kept)), replace=False))
+    if check is not None and options.second_start:
+        # the signatures' own map (:mod:`~gmds_core.second_start`): one more start, and at the end a rival map
+        yield IterationReport("initialization", 1, n_levels, message="a map from the signatures alone")
+        signature_map = yield from refining(iter_signature_map(problem.source, target), "the signatures' map",
+                                            "initialization", 1)
+        starts.append(signature_map.subset(samples[:coarse]))
+    if seeded:
+        # one more start built from the seeds: eq. (6) places the coarse points against them
+        seed_rows = source_oracle.rows(problem.seed_source) * size_ratio  # (k, M_s)
+        starts.append(interpolate_points(target_oracle, SurfacePoints.from_vertices(target, problem.seed_target),
+                                         seed_rows[:, samples[:coarse]].T, neighbours=options.neighbours))
+    yield IterationReport("initialization", 1, n_levels, n_points=coarse,
+                          message=f"{len(starts)} coarse hypotheses" + (" (the last from the seeds)" if seeded else ""))
+    ranked = []
+    probe_levels = min(options.probe_levels, n_levels)
     for start in starts:
         trial = [(yield from optimize_level(1, start, sizes[0], "initialization"))]
         for level in range(2, probe_levels + 1):
             size = sizes[level - 1]
             trial.append((yield from optimize_level(level, extend(trial[-1], size), size, "initialization")))
         last = trial[-1]
+        n = len(last.source_vertices)
         if check is None:
             agreement, score = orientation_agreement(
-                problem.source, last.source_vertices, source_rows[: len(last.source_vertices)], target_oracle,
-                last.final,
+                problem.source, last.source_vertices, source_rows[:n], target_oracle, last.final,
             ), last.distortion
         else:
-            score, agreement = check.gap(source_rows[: len(last.source_vertices)] * size_ratio, target_oracle,
-                                         last.final)
-        ranked.append(((agreement, score), trial))
-    # orientation first: hypotheses that keep it about as well as the best one does (a map half
-    # mirrored, agreement near 0, is no better than a mirror image), then the lowest score
-    best_agreement = max(rank[0] for rank, _ in ranked)
-    ranked = [((options.prefer_orientation and agreement < 0.5 * best_agreement, score), trial)
-              for (agreement, score), trial in ranked]
+            score, agreement = check.gap(source_rows[:n] * size_ratio, target_oracle, last.final)
+        off = seed_offset(dense_map(source_rows[:n, problem.seed_source] * size_ratio, target_oracle, last.final)
+                          ) if seeded else 0.0
+        ranked.append(((off, agreement, score), trial))
+    # the seeds first: hypotheses that put them where the user said, give or take a click's
+    # slack; among those an automatic one before the seeds' own start (exact seeds then give
+    # the automatic map whenever it agrees with them). Then the orientation: hypotheses that
+    # keep it about as well as the best one does (a map half mirrored, agreement near 0, is no
+    # better than a mirror image), then the lowest score
+    best_off = min(rank[0] for rank, _ in ranked)
+    best_agreement = max(rank[1] for rank, _ in ranked)
+    ranked = [((off > best_off + SEED_SLACK, seeded and index == len(starts) - 1,
+                options.prefer_orientation and agreement < 0.5 * best_agreement, score), trial)
+              for index, ((off, agreement, score), trial) in enumerate(ranked)]
     ranked.sort(key=lambda item: item[0])
+    ranked = [item for item in ranked if not item[0][0]]  # retries only among maps that keep the seeds
     records = list(ranked[0][1])
     # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis
     repair_at = _first_level(sizes, options.repair_points if options.repair_ratio > 0 else 0)
@@ -680,8 +711,8 @@ def _solve(problem, options, source_oracle, target_oracle):
         if options.refine:
             dense = yield from refining(iter_refine(problem.source, target, dense, source_mask=problem.source_mask),
                                         "refining the dense map")
-        if options.refine and options.second_start and check is not None:
-            dense, final, orientation = yield from second_start(dense, final, orientation)
+        if options.refine and signature_map is not None and problem.source_mask is None:
+            dense, final, orientation = yield from second_start(dense, final, orientation, signature_map)
             records[-1] = final
     return Correspondence(
         source_vertices=samples,

@@ -32,6 +32,9 @@ __all__ = ["RefineOptions", "RefineReport", "iter_refine", "refine_map"]
 
 #: fewest fitted source (and target) vertices per eigenfunction of the basis
 MIN_VERTICES_PER_MODE = 5
+#: least share of its unit norm that every combination of the modes must keep on the fitted
+#: vertices for a masked map to be refined
+MIN_SEEN = 0.25
 
 
 @dataclass(frozen=True)
@@ -194,6 +197,21 @@ def zoomout(
     return vertices, c
 
 
+def _modes_seen(phi: FloatArray, mass: FloatArray) -> bool:
+    """Whether the fitted vertices still tell the unit-area eigenfunctions ``phi`` apart.
+
+    Over the whole surface the eigenfunctions are orthonormal; over part of it their Gram
+    matrix loses rank as modes come that live mostly in the left-out part, and their
+    coefficients in the fitted map grow without bound. On the faces the smallest eigenvalue
+    of the Gram matrix of 120 modes is 0.29 outside a 0.8 cm lip band (refined: 0.0013 error,
+    as without a mask), 0.008 outside a 1.5 cm band and 0.001 outside a 2.5 cm one, where
+    the refinement took the map from 0.0013 to 0.0147 (and to 0.0064 with fewer modes). A
+    mask that hides that much keeps the map it came with.
+    """
+    gram = (phi.T * mass) @ phi
+    return bool(np.linalg.eigvalsh(gram)[0] >= MIN_SEEN)
+
+
 def basis_sizes(first: int, last: int, step: int) -> list[int]:
     """``first, first + step, ...`` up to and including ``last``."""
     sizes = list(range(min(first, last), last + 1, max(step, 1)))
@@ -236,6 +254,8 @@ def iter_refine(
     last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE,
                    target.n_vertices // MIN_VERTICES_PER_MODE), 2)
     phi_s, phi_t = spectral_bases(source, target, last)
+    if source_mask is not None and not _modes_seen(phi_s[fitted], source.vertex_areas[fitted] / source.area):
+        return points  # the mask hides too much of the surface for its modes to be fitted
     images = carry_values(target, points.subset(fitted), phi_t)  # (n, k): target modes at each image
     vertices = points.nearest_vertices(target)
     sizes = basis_sizes(options.first_modes, last, options.step)

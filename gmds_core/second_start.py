@@ -63,15 +63,19 @@ class MapScore:
         Orientation agreement of the probe triangles, in [-1, 1].
     distortion : float
         Relative distortion of the map at the samples (:func:`~gmds_core.quality.assess_match`).
+    seed_offset : float
+        Mean distance of the seeds' images from their targets over the square root of the
+        target's area (0 without seeds).
     """
 
     gap: float
     orientation: float
     distortion: float
+    seed_offset: float = 0.0
 
 
 def score_map(check: SignatureCheck, d_source: FloatArray, weights: FloatArray, target_oracle: GeodesicOracle,
-              samples: IndexArray, dense: SurfacePoints) -> MapScore:
+              samples: IndexArray, dense: SurfacePoints, seed_offset: float = 0.0) -> MapScore:
     """Score a map of every source vertex.
 
     Parameters
@@ -86,14 +90,22 @@ def score_map(check: SignatureCheck, d_source: FloatArray, weights: FloatArray, 
         Source samples.
     dense : SurfacePoints
         The image of every source vertex.
+    seed_offset : float
+        :attr:`MapScore.seed_offset`, measured by the caller.
     """
     gap, orientation = check.score(dense.subset(check.probe).nearest_vertices(check.target))
     distortion = assess_match(d_source, weights, target_oracle, dense.subset(samples)).relative_distortion
-    return MapScore(gap, orientation, distortion)
+    return MapScore(gap, orientation, distortion, seed_offset)
 
 
-def better_map(scores: list[MapScore]) -> int:
-    """Index of the map to keep: orientation first, then the lower gap times distortion."""
+def better_map(scores: list[MapScore], seed_slack: float = float("inf")) -> int:
+    """Index of the map to keep.
+
+    First the maps that keep the seeds (offset within ``seed_slack`` of the lowest), then the
+    orientation (at least half the best), then the lower gap times distortion.
+    """
+    best_offset = min(s.seed_offset for s in scores)
     best = max(s.orientation for s in scores)
-    keys = [(s.orientation < 0.5 * best, s.gap * s.distortion) for s in scores]
+    keys = [(s.seed_offset > best_offset + seed_slack, s.orientation < 0.5 * best, s.gap * s.distortion)
+            for s in scores]
     return min(range(len(keys)), key=keys.__getitem__)

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from gmds_core import GMDSError, GMDSOptions, GMDSProblem, GeodesicOracle, evaluate_map, iter_match, match
+from gmds_core.distance_interpolation import vertex_point_distances
+from gmds_core.gmds import SEED_SLACK
 from gmds_core.optimize import minimize
 from gmds_core.objective import EmbeddingObjective
 from gmds_core.sampling import farthest_point_sampling, level_sizes
@@ -84,14 +87,33 @@ def test_generator_yields_reports_and_cancels(figure_pair):
         next(steps)
 
 
-def test_seeds_start_the_coarsest_level(figure_pair):
+def test_seeds_that_agree_with_the_automatic_map_change_nothing(figure_pair):
+    """Exact seeds never make the map worse: the automatic start keeps them, so it is kept."""
     source, target = figure_pair
     ids = np.array([10, 500, 900, 1200])
-    corr = match(source, target, seeds=(ids, ids), **FAST)
-    assert corr.source_vertices[:4].tolist() == ids.tolist()
-    first = corr.levels[0]
-    assert len(first.source_vertices) == 4
-    np.testing.assert_allclose(first.initial.to_cartesian(target), target.vertices[ids])
+    automatic = match(source, target, **FAST)
+    seeded = match(source, target, seeds=(ids, ids), **FAST)
+    np.testing.assert_array_equal(seeded.source_vertices, automatic.source_vertices)
+    np.testing.assert_array_equal(seeded.target_points.faces, automatic.target_points.faces)
+    np.testing.assert_allclose(seeded.target_points.bary, automatic.target_points.bary)
+
+
+def test_seeds_choose_the_start_that_keeps_them(figure_pair):
+    """Seeds on the mirror images (the figure is left/right symmetric) are the user's word: the
+    map follows them, where the automatic map puts those vertices on the other side."""
+    source, target = figure_pair
+    _, mirror = cKDTree(target.vertices).query(target.vertices * [-1.0, 1.0, 1.0])
+    ids = np.array([10, 500, 900, 1200])
+    oracle = GeodesicOracle(target, "fmm")
+    scale = np.sqrt(target.area)
+
+    def seed_offsets(corr):
+        return np.diag(vertex_point_distances(oracle, corr.dense.subset(ids), mirror[ids])) / scale
+
+    automatic = match(source, target, dense=True, **FAST)
+    seeded = match(source, target, seeds=(ids, mirror[ids]), dense=True, **FAST)
+    assert seed_offsets(automatic).mean() > 0.2
+    assert seed_offsets(seeded).mean() < SEED_SLACK
 
 
 def test_given_oracles_are_reused(figure_pair):

@@ -72,7 +72,7 @@ def test_refinement_improves_a_match_between_two_poses(figure_pair):
 def test_masked_vertices_keep_their_images_and_steps_are_reported(figure_pair, rng):
     mesh = figure_pair[0]
     noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 2, rng))
-    mask = mesh.vertices[:, 1] > np.quantile(mesh.vertices[:, 1], 0.85)  # the head and raised hands
+    mask = mesh.vertices[:, 1] > np.quantile(mesh.vertices[:, 1], 0.97)  # the tips of the raised hands
     steps = iter_refine(mesh, mesh, noisy, RefineOptions(first_modes=10, last_modes=30, step=10), source_mask=mask)
     reports = []
     while True:
@@ -85,6 +85,17 @@ def test_masked_vertices_keep_their_images_and_steps_are_reported(figure_pair, r
     assert np.array_equal(refined.faces[mask], noisy.faces[mask])
     assert np.array_equal(refined.bary[mask], noisy.bary[mask])
     assert np.any(refined.faces[~mask] != noisy.faces[~mask])
+
+
+def test_a_mask_that_hides_too_much_to_fit_the_modes_keeps_the_map(figure_pair, rng):
+    """Half the figure hidden: its modes cannot be told apart on the rest, so nothing is refined."""
+    mesh = figure_pair[0]
+    noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 2, rng))
+    mask = mesh.vertices[:, 1] > np.median(mesh.vertices[:, 1])
+    steps = iter_refine(mesh, mesh, noisy, RefineOptions(first_modes=10, last_modes=30, step=10), source_mask=mask)
+    with pytest.raises(StopIteration) as done:
+        next(steps)
+    assert done.value.value is noisy
 
 
 def test_the_map_must_have_one_point_per_source_vertex(figure_pair):

@@ -11,6 +11,7 @@ from PySide6.QtCore import QPoint
 
 from app.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 from gmds_core import GMDSOptions
+from gmds_core.gmds import SEED_SLACK
 
 from .conftest import colour_share, frontal_vertex, non_background_share, run_and_wait
 
@@ -137,7 +138,11 @@ def test_cancel_keeps_last_state_and_rerun_after_edits(qtbot, window):
     window.params.set_options(replace(window.params.options(), n_samples=25, levels=2, max_iterations=20))
     assert run_and_wait(qtbot, window) == "finished", window.last_error
     assert not doc.result_partial and len(doc.result.source_vertices) == 25
-    assert doc.result.source_vertices[0] == 99  # sampling starts from the seed
+    # the kept map puts the seeds where they were clicked, give or take the core's slack
+    target = doc.mesh("target")
+    seeds = np.array([99, 500, 900])
+    off = np.linalg.norm(doc.result.dense.subset(seeds).to_cartesian(target) - target.vertices[seeds], axis=1)
+    assert np.all(off < SEED_SLACK * np.sqrt(target.area))
 
 
 def test_worker_failure_shows_a_dialog_and_the_app_keeps_working(qtbot, window):

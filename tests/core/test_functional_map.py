@@ -1,0 +1,89 @@
+"""The orientation-aware functional map (gmds_core/functional_map.py) and the second start built on it."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from gmds_core import GeodesicOracle, GMDSOptions, TriMesh, read_mesh
+from gmds_core.evaluation import geodesic_errors
+from gmds_core.functional_map import _commuting_normal_matrix, _weighted_products
+from gmds_core.generators import run_to_end
+from gmds_core.gmds import GMDSProblem, iter_match
+from gmds_core.second_start import MapScore, better_map, iter_signature_map
+
+from ..conftest import DATA, needs_data
+
+FAUST = DATA / "faust_r"
+
+
+def _faust(name: str) -> TriMesh:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the faust_r files have vertices at one position
+        return read_mesh(FAUST / f"meshes/{name}.off")
+
+
+def _template(name: str, mirrored: bool = False) -> np.ndarray:
+    return np.loadtxt(FAUST / f"corres/{name}{'.sym' if mirrored else ''}.vts", dtype=np.int64) - 1
+
+
+def test_commuting_normal_matrix_is_the_commutator_energy(rng):
+    x, y, c = rng.normal(size=(4, 6, 6)), rng.normal(size=(4, 6, 6)), rng.normal(size=(6, 6))
+    direct = sum(np.sum((c @ x[d] - y[d] @ c) ** 2) for d in range(4))
+    assert c.ravel() @ _commuting_normal_matrix(x, y) @ c.ravel() == pytest.approx(direct, rel=1e-12)
+
+
+def test_weighted_products_are_the_sum_they_stand_for_across_blocks(rng):
+    left, right, weights = rng.normal(size=(50, 4)), rng.normal(size=(50, 3)), rng.normal(size=(50, 2))
+    expected = np.einsum("nd,nk,nl->dkl", weights, left, right)
+    assert np.allclose(_weighted_products(left, right, weights, block=7), expected)
+
+
+def test_a_right_map_beats_a_mirror_image_and_then_the_lower_gap_times_distortion_wins():
+    right = MapScore(gap=0.3, orientation=0.6, distortion=0.05)
+    mirrored = MapScore(gap=0.1, orientation=-0.5, distortion=0.04)  # looks better but turns the surface over
+    front_to_back = MapScore(gap=0.3, orientation=0.6, distortion=0.07)
+    limbs_swapped = MapScore(gap=0.2, orientation=0.55, distortion=0.12)
+    assert better_map([mirrored, right]) == 1
+    assert better_map([right, front_to_back]) == 0
+    assert better_map([limbs_swapped, right]) == 1
+    assert better_map([right, MapScore(0.29, 0.25, 0.05)]) == 0  # under half the best orientation
+
+
+@needs_data
+def test_the_signatures_map_onto_a_mirror_image_swaps_left_and_right():
+    """A body and its mirror image: the identity keeps every distance and every signature, but
+    turns the surface over; the orientation term must choose the left/right swap instead
+    (measured 0.025 from the swapped truth, 0.46 from the identity)."""
+    body = _faust("tr_reg_072")
+    mirror = TriMesh(body.vertices * [-1.0, 1.0, 1.0], body.faces[:, ::-1], name="mirror image")
+    mapped = run_to_end(iter_signature_map(body, mirror))
+    oracle = GeodesicOracle(mirror, "fmm")
+    template = _template("tr_reg_072")
+    assert geodesic_errors(oracle, mapped.subset(template), _template("tr_reg_072", mirrored=True)).mean() < 0.035
+    assert geodesic_errors(oracle, mapped.subset(template), template).mean() > 0.3
+
+
+@needs_data
+def test_a_match_gmds_turns_front_to_back_is_rescued_by_the_second_start():
+    """faust_r 072 -> 073: GMDS alone ends with the front on the back (0.486 direct error at the
+    template points); the signatures' map is right (measured 0.0198) and is kept."""
+    source, target = _faust("tr_reg_072"), _faust("tr_reg_073")
+    messages = []
+    steps = iter_match(GMDSProblem(source, target), GMDSOptions(dense=True))
+    while True:
+        try:
+            messages.append(next(steps).message)
+        except StopIteration as done:
+            corr = done.value
+            break
+    assert any(m.startswith("kept the signatures map") for m in messages)
+    oracle = GeodesicOracle(target, "fmm")
+    template_s, template_t = _template("tr_reg_072"), _template("tr_reg_073")
+    assert geodesic_errors(oracle, corr.dense.subset(template_s), template_t).mean() < 0.023
+    # the samples are the kept map's, so the figures describe it
+    kept = corr.dense.subset(corr.source_vertices)
+    assert np.array_equal(corr.target_points.faces, kept.faces) and np.allclose(corr.target_points.bary, kept.bary)
+    assert corr.quality.orientation > 0.5 and not corr.quality.doubtful
