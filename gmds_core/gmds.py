@@ -27,7 +27,7 @@ from .objective import EmbeddingObjective
 from .optimize import OPTIMIZERS, minimize
 from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
-from .quality import DOUBTFUL_ORIENTATION, assess_match
+from .quality import DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
 from .refine import iter_refine
 from .region_repair import repair_regions
 from .spectral_alignment import spectral_realignment
@@ -39,11 +39,6 @@ from .typed import BoolArray, IndexArray
 __all__ = ["GMDSOptions", "GMDSProblem", "IterationReport", "iter_match", "match"]
 
 MASK_CRITERIA = ("full", "boundary")
-#: how far (over the square root of the target's area) the seeds' images may lie from the seeds
-#: for a map to count as keeping them: seeds are clicks, a few per cent off; a right map at 20
-#: samples is itself 0.05 off; a mirror image or a front-to-back map puts a hand or the face
-#: 0.2-0.5 away
-SEED_SLACK = 0.1
 
 
 @dataclass(frozen=True)
@@ -714,6 +709,11 @@ def _solve(problem, options, source_oracle, target_oracle):
         if options.refine and signature_map is not None and problem.source_mask is None:
             dense, final, orientation = yield from second_start(dense, final, orientation, signature_map)
             records[-1] = final
+    kept_seeds = 0.0
+    if seeded:
+        seed_images = dense.subset(problem.seed_source) if dense is not None else dense_map(
+            source_rows[:, problem.seed_source] * size_ratio, target_oracle, final.final)
+        kept_seeds = seed_offset(seed_images)
     return Correspondence(
         source_vertices=samples,
         target_points=final.final,
@@ -722,7 +722,7 @@ def _solve(problem, options, source_oracle, target_oracle):
         weights=weights,
         levels=tuple(records),
         dense=dense,
-        quality=assess_match(d_source, weights, target_oracle, final.final, orientation),
+        quality=assess_match(d_source, weights, target_oracle, final.final, orientation, kept_seeds),
     )
 
 

@@ -24,12 +24,17 @@ from .geodesics import GeodesicOracle
 from .surface_points import SurfacePoints
 from .typed import FloatArray
 
-__all__ = ["MatchQuality", "assess_match"]
+__all__ = ["SEED_SLACK", "MatchQuality", "assess_match"]
 
 #: relative distortion above which a map is reported doubtful. Right maps measured 0.04-0.065
 #: (faust_r poses, sumner cat poses, lion -> cat 0.049), horse -> camel 0.074; a cat embedded in
 #: a horse, legs on legs, 0.053: the figure tells gross failures, not a plausible wrong map
 DOUBTFUL_DISTORTION = 0.1
+#: how far (over the square root of the target's area) the seeds' images may lie from the seeds
+#: for a map to count as keeping them: seeds are clicks, a few per cent off; a right map at 20
+#: samples is itself 0.05 off; a mirror image or a front-to-back map puts a hand or the face
+#: 0.2-0.5 away
+SEED_SLACK = 0.1
 #: orientation agreement below which a map is reported doubtful
 DOUBTFUL_ORIENTATION = 0.2
 
@@ -75,6 +80,7 @@ def assess_match(
     target_oracle: GeodesicOracle,
     points: SurfacePoints,
     orientation: float = float("nan"),
+    seed_offset: float = 0.0,
 ) -> MatchQuality:
     """Figures and doubts of a finished match.
 
@@ -90,6 +96,9 @@ def assess_match(
     orientation : float, optional
         Orientation agreement of the samples; nan when not measured (seeded or masked matches
         of non-orientable meshes).
+    seed_offset : float, optional
+        Mean distance of the seeds' images from their targets over the square root of the
+        target's area; over :data:`SEED_SLACK` the map is doubtful.
 
     Returns
     -------
@@ -110,5 +119,11 @@ def assess_match(
         doubts.append(
             f"The map turns the surface over in many places (orientation agreement {orientation:+.2f}): probably "
             f"a mirror image, or front mapped onto back; {ADVICE}."
+        )
+    if seed_offset > SEED_SLACK:
+        doubts.append(
+            f"The map puts the seeds {seed_offset:.2f} of the shape's size from where they were clicked on "
+            "average: the surfaces fit better another way; check the seeds (left and right, front and back), "
+            "or add seeds on clear landmarks."
         )
     return MatchQuality(relative, orientation, tuple(doubts))

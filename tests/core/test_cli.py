@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gmds_core import read_mesh
 from gmds_core.cli import main
+from gmds_core.correspondence import load_correspondence
+from gmds_core.gmds import SEED_SLACK
 from gmds_core.demo import write_demo_pair
 
 
@@ -52,9 +55,15 @@ def test_seeds_and_mask_files(demo, tmp_path):
     mask.write_text("\n".join(str(i) for i in range(30)))
     out = tmp_path / "seeded.npz"
     code = main(["match", str(src), str(tgt), "-o", str(out), "--samples", "30", "--levels", "3",
-                 "--seeds", "100,2000,4000:100,2000,4000", "--mask-source", str(mask)])
+                 "--seeds", "100,2000,4000:100,2000,4000", "--mask-source", str(mask), "--dense"])
     assert code == 0
-    assert np.load(out)["source_vertices"][:3].tolist() == [100, 2000, 4000]
+    corr = load_correspondence(out)
+    assert not np.isin(corr.source_vertices, np.arange(30)).any()  # nothing sampled in the mask
+    # the seeds' images are where the seeds said (the demo pair shares one vertex order)
+    target = read_mesh(tgt)
+    seeds = np.array([100, 2000, 4000])
+    off = np.linalg.norm(corr.dense.subset(seeds).to_cartesian(target) - target.vertices[seeds], axis=1)
+    assert np.all(off < SEED_SLACK * np.sqrt(target.area))
 
 
 @pytest.mark.parametrize(

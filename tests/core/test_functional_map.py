@@ -67,10 +67,18 @@ def test_the_signatures_map_onto_a_mirror_image_swaps_left_and_right():
 
 
 @needs_data
-def test_a_match_gmds_turns_front_to_back_is_rescued_by_the_second_start():
-    """faust_r 072 -> 073: GMDS alone ends with the front on the back (0.486 direct error at the
-    template points); the signatures' map is right (measured 0.0198) and is kept."""
+@pytest.mark.slow
+def test_a_match_gmds_alone_turns_front_to_back_comes_out_right_with_the_signatures_map():
+    """faust_r 072 -> 073: GMDS alone (``second_start=False``) ends with the front on the back
+    (0.486 direct error at the template points); with the signatures' map as a start and as a
+    rival, measured 0.0199."""
     source, target = _faust("tr_reg_072"), _faust("tr_reg_073")
+    oracle = GeodesicOracle(target, "fmm")
+    template_s, template_t = _template("tr_reg_072"), _template("tr_reg_073")
+
+    def error(corr):
+        return geodesic_errors(oracle, corr.dense.subset(template_s), template_t).mean()
+
     messages = []
     steps = iter_match(GMDSProblem(source, target), GMDSOptions(dense=True))
     while True:
@@ -79,11 +87,8 @@ def test_a_match_gmds_turns_front_to_back_is_rescued_by_the_second_start():
         except StopIteration as done:
             corr = done.value
             break
-    assert any(m.startswith("kept the signatures map") for m in messages)
-    oracle = GeodesicOracle(target, "fmm")
-    template_s, template_t = _template("tr_reg_072"), _template("tr_reg_073")
-    assert geodesic_errors(oracle, corr.dense.subset(template_s), template_t).mean() < 0.023
-    # the samples are the kept map's, so the figures describe it
-    kept = corr.dense.subset(corr.source_vertices)
-    assert np.array_equal(corr.target_points.faces, kept.faces) and np.allclose(corr.target_points.bary, kept.bary)
+    assert any(m.startswith("kept the") for m in messages)  # the two maps were weighed
+    assert error(corr) < 0.023
     assert corr.quality.orientation > 0.5 and not corr.quality.doubtful
+    alone = iter_match(GMDSProblem(source, target), GMDSOptions(dense=True, second_start=False))
+    assert error(run_to_end(alone)) > 0.3

@@ -78,10 +78,14 @@ def test_optimizer_decreases_stress_monotonically(figure_pair):
 def test_generator_yields_reports_and_cancels(figure_pair):
     source, target = figure_pair
     steps = iter_match(GMDSProblem(source, target), GMDSOptions(**FAST))
-    reports = [next(steps) for _ in range(12)]
+    reports = []
+    for report in steps:  # up to the first few optimizer iterations
+        reports.append(report)
+        if sum(r.points is not None for r in reports) == 3:
+            break
     assert reports[0].stage == "geodesics"
     optimizing = [r for r in reports if r.points is not None]
-    assert optimizing and all(np.isfinite(r.stress) for r in optimizing)
+    assert len(optimizing) == 3 and all(np.isfinite(r.stress) for r in optimizing)
     steps.close()  # cancel between two iterations
     with pytest.raises(StopIteration):
         next(steps)

@@ -91,7 +91,8 @@ def test_a_mirrored_map_is_doubtful_and_says_what_to_try(poses):
 @needs_data
 @pytest.mark.slow
 def test_seeds_on_the_mirror_images_give_a_map_flagged_doubtful():
-    """Seeds are the user's word: clicked on the wrong side, they give a mirror image, which is flagged."""
+    """Seeds clicked on the wrong side do not pin the map: it settles the right way round, and
+    is flagged for not keeping the seeds, with what to check."""
     folder = DATA / "sumner"
     source = read_mesh(folder / "cat-poses/cat-reference.obj")
     target = read_mesh(folder / "cat-poses/cat-02.obj")
@@ -99,6 +100,6 @@ def test_seeds_on_the_mirror_images_give_a_map_flagged_doubtful():
     seeds = np.array([4853, 7205, 4260, 5991])  # the pairs of issue 13, item 5
     corr = match(source, target, n_samples=100, levels=6, seeds=(seeds, mirror[seeds]))
     assert corr.quality.doubtful
-    assert corr.quality.orientation < 0
+    assert any("seeds" in doubt and "left and right" in doubt for doubt in corr.quality.doubts)
     right = match(source, target, n_samples=100, levels=6, seeds=(seeds, seeds))
     assert not right.quality.doubtful
