@@ -9,6 +9,10 @@ points among those with a known truth), their targets exact or moved by 1 % or 5
 square root of the target's area (to a random vertex at that geodesic distance from the true
 one, as a user's click would be off), against the automatic match of the same pair.
 
+*Seeds against a wrong map*: the same on pairs that GMDS alone gets wrong (front onto back, or a
+mirror image), with the signatures' map turned off (``second_start=False``), so that only the
+seeds can put the map right.
+
 *Masks*: the neutral face onto each mouth expression, with no mask and with bands of several
 widths around the mouth (``rim_band``: 0.3 cm is a thin band of the lips, 2.5 cm the lips and
 more than a centimetre of skin), as a user would paint them.
@@ -80,12 +84,21 @@ def moved_seeds(oracle: GeodesicOracle, truth: np.ndarray, offset: float, rng) -
     return np.array(out, dtype=np.int64)
 
 
-def run_seeds(lines: list[str]) -> list[tuple[str, float, float]]:
-    """The seed rows; returns (pair, automatic, worst ratio of exact, worst ratio of 5 %)."""
-    lines += ["## Seeds", "",
+def wrong_pairs():
+    """faust_r pairs GMDS alone maps wrong (measured: 072 -> 073 front onto back, 001 -> 009 mirrored)."""
+    faust = DATA / "faust_r"
+    for a, b in (("tr_reg_072", "tr_reg_073"), ("tr_reg_001", "tr_reg_009")):
+        yield (f"faust_r {a} -> {b}, GMDS alone", _read(faust / f"meshes/{a}.off"), _read(faust / f"meshes/{b}.off"),
+               np.loadtxt(faust / f"corres/{a}.vts", dtype=np.int64) - 1,
+               np.loadtxt(faust / f"corres/{b}.vts", dtype=np.int64) - 1)
+
+
+def run_seeds(lines: list[str], pairs, title: str, **options) -> list[tuple[str, float, float]]:
+    """The seed rows; returns (pair, ratio of exact, ratio of 5 %) to the automatic error."""
+    lines += [f"## {title}", "",
               "| pair | automatic | exact seeds | 1 % off | 5 % off | s (automatic) |", "|---|---|---|---|---|---|"]
     summary = []
-    for label, source, target, truth_s, truth_t in seed_pairs():
+    for label, source, target, truth_s, truth_t in pairs:
         rng = np.random.default_rng(0)
         oracle_s, oracle_t = GeodesicOracle(source, "fmm"), GeodesicOracle(target, "fmm")
         scored = rng.choice(len(truth_s), min(SCORED, len(truth_s)), replace=False)
@@ -98,9 +111,9 @@ def run_seeds(lines: list[str]) -> list[tuple[str, float, float]]:
             return float(geodesic_errors(oracle_t, corr.dense.subset(truth_s[scored]), truth_t[scored]).mean())
 
         start = time.perf_counter()
-        automatic = error(match(source, target, dense=True))
+        automatic = error(match(source, target, dense=True, **options))
         seconds = time.perf_counter() - start
-        seeded = [error(match(source, target, dense=True,
+        seeded = [error(match(source, target, dense=True, **options,
                               seeds=(seeds_s, moved_seeds(oracle_t, truth_t[pick], offset, rng))))
                   for offset in SEED_OFFSETS]
         lines.append(f"| {label} | {automatic:.4f} | " + " | ".join(f"{e:.4f}" for e in seeded) + f" | {seconds:.1f} |")
@@ -108,8 +121,8 @@ def run_seeds(lines: list[str]) -> list[tuple[str, float, float]]:
         summary.append((label, seeded[0] / automatic, seeded[-1] / automatic))
     worst_exact = max(s[1] for s in summary)
     worst_far = max(s[2] for s in summary)
-    lines += ["", f"Worst ratio to the automatic error: exact seeds {worst_exact:.3f}, 5 % off {worst_far:.3f} "
-              "(targets: at most 1 and 1.1).", ""]
+    lines += ["", f"Highest ratio to the automatic error: exact seeds {worst_exact:.3f}, 5 % off {worst_far:.3f} "
+              "(issue 13's targets where the automatic map is right: at most 1 and 1.1).", ""]
     return summary
 
 
@@ -149,9 +162,10 @@ def main(argv=None) -> None:
     both = not (args.seeds or args.masks)
     lines = ["# Seeds and masks against the automatic match", "",
              "Command: `.venv/bin/python " + " ".join(["benchmarks/seeds_and_masks.py", *sys.argv[1:]]) + "`", "",
-             __doc__.split("\n\n", 2)[2].strip(), ""]
+             __doc__.split("\n\n", 3)[3].strip(), ""]
     if args.seeds or both:
-        run_seeds(lines)
+        run_seeds(lines, seed_pairs(), "Seeds")
+        run_seeds(lines, wrong_pairs(), "Seeds against a wrong map", second_start=False)
     if args.masks or both:
         run_masks(lines)
     if args.out:

@@ -616,11 +616,16 @@ def _solve(problem, options, source_oracle, target_oracle):
         check = SignatureCheck(problem.source, target,
                                rng.choice(kept, min(options.signature_probe, len(kept)), replace=False))
     if check is not None and options.second_start:
-        # the signatures' own map (:mod:`~gmds_core.second_start`): one more start, and at the end a rival map
+        # the signatures' own map (:mod:`~gmds_core.second_start`): without a mask, the rival of
+        # the finished map; with one (where it cannot be a rival: it would pull the masked
+        # vertices), one more coarse start. As a start on faust_r it displaced right GMDS
+        # hypotheses (006 -> 032: 0.026 -> 0.168; 40 pairs: mean 0.0206 -> 0.0228); on the faces
+        # with a 1.5 cm lip band it was the only right start (0.19 -> 0.008)
         yield IterationReport("initialization", 1, n_levels, message="a map from the signatures alone")
         signature_map = yield from refining(iter_signature_map(problem.source, target), "the signatures' map",
                                             "initialization", 1)
-        starts.append(signature_map.subset(samples[:coarse]))
+        if problem.source_mask is not None:
+            starts.append(signature_map.subset(samples[:coarse]))
     if seeded:
         # one more start built from the seeds: eq. (6) places the coarse points against them
         seed_rows = source_oracle.rows(problem.seed_source) * size_ratio  # (k, M_s)
