@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .commute_time import laplacian_eigenpairs
 from .descriptors import wave_kernel_signature
 from .mesh import TriMesh
 from .refine import spectral_bases
@@ -107,8 +108,6 @@ def oriented_functional_map(source: TriMesh, target: TriMesh,
     modes = min(options.signature_modes, source.n_vertices - 1, target.n_vertices - 1)
     k = min(options.modes, modes)
     phi_s, phi_t = spectral_bases(source, target, modes)
-    from .commute_time import laplacian_eigenpairs
-
     ops_s, ops_t = (
         _Operators(mesh, phi[:, :k], laplacian_eigenpairs(mesh, modes)[0][:k],
                    np.exp(wave_kernel_signature(mesh, modes, options.energies)))

@@ -139,12 +139,12 @@ class GMDSOptions:
         (:mod:`~gmds_core.refine`, ZoomOut-style spectral upsampling from the GMDS map);
         only with ``dense``.
     second_start : bool
-        With ``refine``, in automatic mode without a mask: also build the map of every vertex
-        from the wave kernel signatures alone (an orientation-aware functional map,
-        :mod:`~gmds_core.second_start`) and keep whichever of the two maps scores better.
+        Also build a map of every vertex from the wave kernel signatures alone (an
+        orientation-aware functional map, :mod:`~gmds_core.second_start`). With ``dense`` and
+        ``refine`` and no mask, the finished map and that one are weighed and the better kept:
         GMDS's stress cannot tell a body from its mirror image or its front from its back; on
         faust_r it settled into one of them on 9 of 40 pairs, and this kept the right map on
-        each of them.
+        each of them. With a mask, it is one more coarse hypothesis instead.
     seed : int
         Seed of the random generator (start of the farthest point sampling).
     gamma, beta : float
@@ -370,15 +370,16 @@ def _reusable(oracle: GeodesicOracle | None, mesh: TriMesh, method: str) -> Geod
 
 
 def _source_setup(problem: GMDSProblem, options: GMDSOptions, rng, full: GeodesicOracle):
-    """Samples on the (cropped) source, their distances and the pair weights."""
+    """Samples on the (cropped) source, their distances and the pair weights.
+
+    The samples are those of the automatic match, seeds or not: seeds choose between starts.
+    """
     n = options.n_samples
     source = problem.source
-    # the samples are those of the automatic match: seeds choose between starts (see _solve)
-    first = None
     if problem.source_mask is None:
         if n > source.n_vertices:
             raise GMDSError(f"{n} samples asked but {source.name} has only {source.n_vertices} vertices")
-        samples = farthest_point_sampling(full, n, first=first, rng=rng)
+        samples = farthest_point_sampling(full, n, rng=rng)
         return full, samples, full.pairwise(samples), np.ones((n, n))
     cropped, ids = crop(source, problem.source_mask)
     if n > cropped.n_vertices:
@@ -600,8 +601,7 @@ def _solve(problem, options, source_oracle, target_oracle):
         final = replaced(final, other.subset(samples), geodesic)
         return other, final, orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
 
-    # -- coarsest level: seeds, or the best of several automatic hypotheses
-    candidates = None
+    # -- coarsest level: the best of several hypotheses (automatic ones, and one from the seeds)
     candidates = farthest_point_sampling(target_oracle, min(options.target_candidates, target.n_vertices), rng=rng)
     starts = list(
         _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
@@ -615,7 +615,8 @@ def _solve(problem, options, source_oracle, target_oracle):
             else np.arange(problem.source.n_vertices)
         check = SignatureCheck(problem.source, target,
                                rng.choice(kept, min(options.signature_probe, len(kept)), replace=False))
-    if check is not None and options.second_start:
+    rival = options.dense and options.refine and problem.source_mask is None
+    if check is not None and options.second_start and (rival or problem.source_mask is not None):
         # the signatures' own map (:mod:`~gmds_core.second_start`): without a mask, the rival of
         # the finished map; with one (where it cannot be a rival: it would pull the masked
         # vertices), one more coarse start. As a start on faust_r it displaced right GMDS
@@ -711,7 +712,7 @@ def _solve(problem, options, source_oracle, target_oracle):
         if options.refine:
             dense = yield from refining(iter_refine(problem.source, target, dense, source_mask=problem.source_mask),
                                         "refining the dense map")
-        if options.refine and signature_map is not None and problem.source_mask is None:
+        if rival and signature_map is not None:
             dense, final, orientation = yield from second_start(dense, final, orientation, signature_map)
             records[-1] = final
     kept_seeds = 0.0
