@@ -8,9 +8,9 @@ The functional map of Ren et al. (2018) sees it: besides carrying the signatures
 commuting with the Laplacians and with multiplication by each signature, the map must
 commute with each signature's *rotated gradient* ``n x grad f``, which a mirror turns round.
 Each term is divided by its mean over random orthogonal maps, so that no term dominates
-through its units;
-the energy is minimized over the ``(k, k)`` matrix ``C`` by L-BFGS, then every source vertex
-goes to the target vertex nearest in the spectral coordinates.
+through its units; the energy, quadratic in the ``(k, k)`` matrix ``C``, is minimized by one
+linear solve, then every source vertex goes to the target vertex nearest in the spectral
+coordinates.
 
 Convention (that of :mod:`~gmds_core.refine`): ``phi_s @ C ~ phi_t[image]`` for unit-area
 eigenfunctions, so ``C`` carries functions from the target to the source.

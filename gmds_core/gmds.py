@@ -32,7 +32,7 @@ from .refine import iter_refine
 from .region_repair import repair_regions
 from .spectral_alignment import spectral_realignment
 from .sampling import farthest_point_sampling, level_sizes
-from .second_start import better_map, iter_signature_map, score_map
+from .second_start import better_map, iter_signature_map, preference_keys, score_map
 from .surface_points import SurfacePoints
 from .typed import BoolArray, IndexArray
 
@@ -79,7 +79,8 @@ class GMDSOptions:
     retries : int
         When the finished map turns the surface over (orientation agreement under
         :data:`~gmds_core.quality.DOUBTFUL_ORIENTATION`), up to this many next hypotheses are
-        finished as well; the one keeping the orientation best is kept (automatic mode).
+        finished as well (with seeds, among those that keep them); the one keeping the
+        orientation best is kept.
     signature_probe : int
         Source vertices at which the coarse hypotheses are compared by the wave kernel
         signature (:class:`~gmds_core.descriptors.SignatureCheck`): among those of one
@@ -116,9 +117,8 @@ class GMDSOptions:
         After the first level with at least ``repair_points`` points, a region (the samples
         nearest one coarse sample) whose points carry over this many times the median
         region's share of the stress is re-seated from ``repair_starts`` starts, and kept
-        where the objective falls (:mod:`~gmds_core.region_repair`); 0 turns it off. Only
-        in the automatic mode: seeds are the user's word on where the coarse points go.
-        It turns the horse heads the right way round: horse-03, 07 and 09 from 0.028,
+        where the objective falls (:mod:`~gmds_core.region_repair`); 0 turns it off. With
+        seeds too: they choose the start, they do not pin the coarse points. It turns the horse heads the right way round: horse-03, 07 and 09 from 0.028,
         0.026 and 0.031 to 0.023, 0.017 and 0.021.
     repair_points, repair_starts : int
     realign_points : int
@@ -634,7 +634,7 @@ def _solve(problem, options, source_oracle, target_oracle):
                                          seed_rows[:, samples[:coarse]].T, neighbours=options.neighbours))
     yield IterationReport("initialization", 1, n_levels, n_points=coarse,
                           message=f"{len(starts)} coarse hypotheses" + (" (the last from the seeds)" if seeded else ""))
-    ranked = []
+    trials, offsets, agreements, scores = [], [], [], []
     probe_levels = min(options.probe_levels, n_levels)
     for start in starts:
         trial = [(yield from optimize_level(1, start, sizes[0], "initialization"))]
@@ -649,26 +649,24 @@ def _solve(problem, options, source_oracle, target_oracle):
             ), last.distortion
         else:
             score, agreement = check.gap(source_rows[:n] * size_ratio, target_oracle, last.final)
-        off = seed_offset(dense_map(source_rows[:n, problem.seed_source] * size_ratio, target_oracle, last.final)
-                          ) if seeded else 0.0
-        ranked.append(((off, agreement, score), trial))
+        offsets.append(seed_offset(dense_map(source_rows[:n, problem.seed_source] * size_ratio, target_oracle,
+                                             last.final)) if seeded else 0.0)
+        trials.append(trial)
+        agreements.append(agreement)
+        scores.append(score)
     # the seeds first: hypotheses that put them where the user said, give or take a click's
     # slack; among those an automatic one before the seeds' own start (exact seeds then give
-    # the automatic map whenever it agrees with them). Then the orientation: hypotheses that
-    # keep it about as well as the best one does (a map half mirrored, agreement near 0, is no
-    # better than a mirror image), then the lowest score
-    best_off = min(rank[0] for rank, _ in ranked)
-    best_agreement = max(rank[1] for rank, _ in ranked)
-    ranked = [((off > best_off + SEED_SLACK, seeded and index == len(starts) - 1,
-                options.prefer_orientation and agreement < 0.5 * best_agreement, score), trial)
-              for index, ((off, agreement, score), trial) in enumerate(ranked)]
+    # the automatic map whenever it agrees with them); then the orientation, then the score
+    keys = preference_keys(offsets, agreements, scores, SEED_SLACK, prefer_orientation=options.prefer_orientation,
+                           held_back=[seeded and index == len(starts) - 1 for index in range(len(starts))])
+    ranked = list(zip(keys, trials))
     ranked.sort(key=lambda item: item[0])
     ranked = [item for item in ranked if not item[0][0]]  # retries only among maps that keep the seeds
     records = list(ranked[0][1])
     # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis
     repair_at = _first_level(sizes, options.repair_points if options.repair_ratio > 0 else 0)
     realign_at = _first_level(sizes, options.realign_points if commute is not None else 0)
-    repair_at, realign_at = (None if at is None or candidates is None else max(at, len(records))
+    repair_at, realign_at = (None if at is None else max(at, len(records))
                              for at in (repair_at, realign_at))
 
     def escape(level: int, record: LevelRecord):

@@ -14,7 +14,7 @@ Both dense maps are scored and the better one kept:
    matches the signatures of look-alike places but not the geodesics.
 
 On 40 faust_r pairs the rule kept the better of the two maps on every pair (mean error of the
-kept map 0.0206, of the better one 0.0205; GMDS alone 0.106, the functional map alone 0.084).
+kept map 0.0206, of the better one 0.0205; GMDS alone 0.106, the functional map alone 0.070).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from .refine import RefineReport, iter_refine, spectral_bases
 from .surface_points import SurfacePoints
 from .typed import FloatArray, IndexArray
 
-__all__ = ["MapScore", "better_map", "iter_signature_map", "score_map"]
+__all__ = ["MapScore", "better_map", "iter_signature_map", "preference_keys", "score_map"]
 
 
 def iter_signature_map(source: TriMesh, target: TriMesh,
@@ -98,14 +98,31 @@ def score_map(check: SignatureCheck, d_source: FloatArray, weights: FloatArray, 
     return MapScore(gap, orientation, distortion, seed_offset)
 
 
-def better_map(scores: list[MapScore], seed_slack: float = float("inf")) -> int:
-    """Index of the map to keep.
+def preference_keys(seed_offsets, orientations, scores, seed_slack: float = float("inf"), *,
+                    prefer_orientation: bool = True, held_back=None) -> list[tuple]:
+    """Sort keys of candidate maps, lowest first: the one rule of the coarse ranking and the final choice.
 
-    First the maps that keep the seeds (offset within ``seed_slack`` of the lowest), then the
-    orientation (at least half the best), then the lower gap times distortion.
+    First the maps that keep the seeds (offset within ``seed_slack`` of the lowest), then those
+    not ``held_back``, then the maps that keep the orientation at least half as well as the
+    best one (a map half mirrored, agreement near 0, is no better than a mirror image), then the
+    lowest score.
+
+    Parameters
+    ----------
+    seed_offsets, orientations, scores : sequences of float, one per map
+    seed_slack : float
+    prefer_orientation : bool
+    held_back : sequence of bool, optional
+        Maps to take only when no other keeps the seeds.
     """
-    best_offset = min(s.seed_offset for s in scores)
-    best = max(s.orientation for s in scores)
-    keys = [(s.seed_offset > best_offset + seed_slack, s.orientation < 0.5 * best, s.gap * s.distortion)
-            for s in scores]
+    best_offset, best = min(seed_offsets), max(orientations)
+    held_back = held_back if held_back is not None else [False] * len(scores)
+    return [(off > best_offset + seed_slack, back, prefer_orientation and o < 0.5 * best, score)
+            for off, back, o, score in zip(seed_offsets, held_back, orientations, scores)]
+
+
+def better_map(scores: list[MapScore], seed_slack: float = float("inf")) -> int:
+    """Index of the map to keep (:func:`preference_keys`, scored by the gap times the distortion)."""
+    keys = preference_keys([s.seed_offset for s in scores], [s.orientation for s in scores],
+                           [s.gap * s.distortion for s in scores], seed_slack)
     return min(range(len(keys)), key=keys.__getitem__)
