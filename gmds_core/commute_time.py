@@ -23,7 +23,7 @@ from .heat_method import stiffness_matrix
 from .mesh import TriMesh
 from .typed import FloatArray
 
-__all__ = ["commute_time_embedding", "laplacian_eigenpairs"]
+__all__ = ["commute_time_embedding", "laplacian_eigenpairs", "prefetch_eigenpairs"]
 
 _CACHE: weakref.WeakKeyDictionary[TriMesh, dict[int, FloatArray]] = weakref.WeakKeyDictionary()
 _LOCK = threading.Lock()
@@ -34,17 +34,27 @@ _EIGEN_CACHE: weakref.WeakKeyDictionary[TriMesh, dict[int, tuple[FloatArray, Flo
 
 
 def laplacian_eigenpairs(mesh: TriMesh, count: int) -> tuple[FloatArray, FloatArray]:
-    """:func:`compute_laplacian_eigenpairs`, cached for as long as the mesh lives (read-only arrays)."""
+    """:func:`compute_laplacian_eigenpairs`, cached for as long as the mesh lives (read-only arrays).
+
+    A count at most one already computed is the leading part of that solve: ask for the largest
+    count first (:func:`prefetch_eigenpairs`) and every smaller one costs nothing.
+    """
     with _LOCK:
-        cached = _EIGEN_CACHE.get(mesh, {}).get(count)
-    if cached is not None:
-        return cached
+        known = [c for c in _EIGEN_CACHE.get(mesh, {}) if c >= count]
+        if known:
+            values, vectors = _EIGEN_CACHE[mesh][min(known)]
+            return values[:count], vectors[:, :count]
     values, vectors = compute_laplacian_eigenpairs(mesh, count)
     values.setflags(write=False)
     vectors.setflags(write=False)
     with _LOCK:
         _EIGEN_CACHE.setdefault(mesh, {})[count] = (values, vectors)
     return values, vectors
+
+
+def prefetch_eigenpairs(mesh: TriMesh, counts: list[int]) -> None:
+    """Compute the largest of ``counts`` eigenpairs once (capped at one fewer than the vertices)."""
+    laplacian_eigenpairs(mesh, max(1, min(max(counts), mesh.n_vertices - 1)))
 
 
 def compute_laplacian_eigenpairs(mesh: TriMesh, count: int) -> tuple[FloatArray, FloatArray]:

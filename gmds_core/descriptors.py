@@ -30,8 +30,11 @@ from .typed import FloatArray, IndexArray
 
 __all__ = ["SignatureCheck", "wave_kernel_signature"]
 
+#: Laplacian eigenpairs the wave kernel signatures are computed from
+SIGNATURE_MODES = 120
 
-def wave_kernel_signature(mesh: TriMesh, modes: int = 120, energies: int = 32) -> FloatArray:
+
+def wave_kernel_signature(mesh: TriMesh, modes: int = SIGNATURE_MODES, energies: int = 32) -> FloatArray:
     """Logarithm of the wave kernel signature of every vertex, scale-free.
 
     Parameters
@@ -77,7 +80,7 @@ class SignatureCheck:
     #: meshes with fewer vertices are ranked by distortion: too few modes for a signature
     MIN_VERTICES = 100
 
-    def __init__(self, source: TriMesh, target: TriMesh, probe: IndexArray, modes: int = 120,
+    def __init__(self, source: TriMesh, target: TriMesh, probe: IndexArray, modes: int = SIGNATURE_MODES,
                  zoomout_modes: tuple[int, int] = (10, 40)) -> None:
         self.source, self.target, self.probe = source, target, np.asarray(probe, dtype=np.int64)
         modes = min(modes, source.n_vertices - 1, target.n_vertices - 1)

@@ -21,12 +21,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .commute_time import laplacian_eigenpairs
-from .descriptors import wave_kernel_signature
+from .descriptors import SIGNATURE_MODES, wave_kernel_signature
 from .mesh import TriMesh
-from .refine import spectral_bases
+from .refine import nearest_rows, spectral_bases
 from .typed import FloatArray, IndexArray
 
 __all__ = ["FunctionalMapOptions", "oriented_functional_map", "point_map"]
@@ -49,7 +48,7 @@ class FunctionalMapOptions:
     """
 
     modes: int = 30
-    signature_modes: int = 120
+    signature_modes: int = SIGNATURE_MODES
     energies: int = 50
     w_descriptors: float = 1.0
     w_laplacian: float = 0.1
@@ -169,5 +168,4 @@ def point_map(c: FloatArray, phi_s: FloatArray, phi_t: FloatArray) -> IndexArray
         Unit-area eigenfunctions.
     """
     k = len(c)
-    _, nearest = cKDTree(phi_t[:, :k] @ c.T).query(phi_s[:, :k])
-    return nearest.astype(np.int64)
+    return nearest_rows(phi_s[:, :k], phi_t[:, :k] @ c.T)

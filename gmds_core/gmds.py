@@ -12,11 +12,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .commute_time import commute_time_embedding
+from .commute_time import commute_time_embedding, prefetch_eigenpairs
 from .correspondence import Correspondence, LevelRecord
 from .dense_map import dense_map
 from .distance_interpolation import vertex_point_distances
-from .descriptors import SignatureCheck
+from .descriptors import SIGNATURE_MODES, SignatureCheck
 from .embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
 from .errors import GMDSError
 from .generators import run_to_end
@@ -28,7 +28,7 @@ from .optimize import OPTIMIZERS, minimize
 from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
 from .quality import DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
-from .refine import iter_refine
+from .refine import RefineOptions, iter_refine
 from .region_repair import repair_regions
 from .spectral_alignment import spectral_realignment
 from .sampling import farthest_point_sampling, level_sizes
@@ -459,9 +459,17 @@ def _solve(problem, options, source_oracle, target_oracle):
         sizes = [coarse] + sizes
     n_levels = len(sizes)
     source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling, in source units
+    # one eigen-solve per mesh for all that use the Laplacian modes: smaller counts are its leading part
+    counts = [options.commute_modes + 1] if problem.source_mask is None and options.uses_commute_time else []
+    counts += [SIGNATURE_MODES] if options.signature_probe > 0 else []
+    counts += [RefineOptions().last_modes] if options.dense and options.refine else []
+    if counts:
+        yield IterationReport("geodesics", message="Laplacian modes of both meshes")
+        for mesh in (problem.source, target):
+            prefetch_eigenpairs(mesh, counts)
     commute = None
     if problem.source_mask is None and options.uses_commute_time:
-        yield IterationReport("geodesics", message="Laplacian modes of both meshes (commute-time distances)")
+        yield IterationReport("geodesics", message="commute-time distances of the samples")
         source_coordinates = commute_time_embedding(problem.source, options.commute_modes)[samples]
         target_coordinates = commute_time_embedding(target, options.commute_modes)
         commute = (target_coordinates, embedding_distances(source_coordinates), source_coordinates)
@@ -587,8 +595,11 @@ def _solve(problem, options, source_oracle, target_oracle):
 
     def second_start(dense: SurfacePoints, final: LevelRecord, orientation: float, other: SurfacePoints):
         """The signatures' map against GMDS's (:mod:`~gmds_core.second_start`); the kept map, record, orientation."""
-        scores = [score_map(check, d_source, weights, target_oracle, samples, m,
-                            seed_offset(m.subset(problem.seed_source)) if seeded else 0.0) for m in (dense, other)]
+        def score(m: SurfacePoints):
+            return score_map(check, d_source, weights, target_oracle, samples, m,
+                             seed_offset(m.subset(problem.seed_source)) if seeded else 0.0)
+
+        scores = [score(dense), score(other)]
         kept = better_map(scores, SEED_SLACK)
         yield IterationReport("refine", n_levels, n_levels, message=(
             f"kept the {('GMDS', 'signatures')[kept]} map (signature gap x distortion "
@@ -596,9 +607,26 @@ def _solve(problem, options, source_oracle, target_oracle):
             f"orientation {scores[0].orientation:+.2f} against {scores[1].orientation:+.2f})"))
         if kept == 0:
             return dense, final, orientation
+        # the signatures' map has the layout GMDS missed, not always GMDS's fit: a hand can sit on
+        # the other hand (faust_r 065 -> 068: 0.047). The last level's descent and region repair
+        # from its samples, then the map of every vertex again, kept if it scores better (0.012)
         n = len(samples)
-        geodesic = EmbeddingObjective(target_oracle, d_source, objective_weights(n_levels, n), options.p)
-        final = replaced(final, other.subset(samples), geodesic)
+        objective, geodesic = level_objective(n_levels, other.subset(samples), n)
+        polished = yield from optimize_level(n_levels, other.subset(samples), n, "repair")
+        polished = yield from repair_level_regions(n_levels, polished, objective, geodesic)
+        polished_dense = dense_map(source_rows * size_ratio, target_oracle, polished.final,
+                                   neighbours=options.neighbours)
+        polished_dense = yield from refining(iter_refine(problem.source, target, polished_dense),
+                                             "refining the polished signatures' map")
+        polished_score = score(polished_dense)
+        if better_map([scores[1], polished_score], SEED_SLACK) == 1:
+            yield IterationReport("refine", n_levels, n_levels, message=(
+                "kept the signatures' map polished by GMDS (signature gap x distortion "
+                f"{polished_score.gap * polished_score.distortion:.4f})"))
+            other, final = polished_dense, polished
+        else:
+            final = replaced(final, other.subset(samples), EmbeddingObjective(
+                target_oracle, d_source, objective_weights(n_levels, n), options.p))
         return other, final, orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
 
     # -- coarsest level: the best of several hypotheses (automatic ones, and one from the seeds)

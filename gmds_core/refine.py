@@ -6,6 +6,8 @@ ZoomOut (Melzi et al. 2019): the current point map gives a functional map betwee
 first k eigenfunctions of the two surfaces, the functional map gives a new point map (each
 source vertex to the target vertex nearest in the spectral coordinates), and k grows a few
 modes at a time, so the low frequencies, which GMDS already has right, anchor the high ones.
+The nearest vertex is searched by descent from the current image, which only moves locally:
+small steps of k keep each move short enough for it (see :class:`RefineOptions`).
 The last point map is made sub-vertex: each source vertex goes to the nearest point of the
 target's triangles around its vertex in the spectral coordinates.
 
@@ -20,6 +22,7 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
+from scipy.spatial import cKDTree
 
 from .commute_time import laplacian_eigenpairs
 from .generators import run_to_end
@@ -28,13 +31,17 @@ from .surface_points import SurfacePoints
 from .texture_transfer import carry_values
 from .typed import BoolArray, FloatArray
 
-__all__ = ["RefineOptions", "RefineReport", "iter_refine", "refine_map"]
+__all__ = ["RefineOptions", "RefineReport", "iter_refine", "nearest_rows", "refine_map"]
 
 #: fewest fitted source (and target) vertices per eigenfunction of the basis
 MIN_VERTICES_PER_MODE = 5
 #: least share of its unit norm that every combination of the modes must keep on the fitted
 #: vertices for a masked map to be refined
 MIN_SEEN = 0.25
+#: query-row pairs up to which :func:`nearest_rows` compares all of them (about 10k x 10k)
+BRUTE_FORCE_PAIRS = 10**8
+#: distances held at once by :func:`nearest_rows` (8 MB)
+BRUTE_FORCE_BLOCK = 10**6
 
 
 @dataclass(frozen=True)
@@ -44,7 +51,12 @@ class RefineOptions:
     Attributes
     ----------
     first_modes, last_modes, step : int
-        The basis grows from ``first_modes`` to ``last_modes`` eigenfunctions, ``step`` at a time.
+        The basis grows from ``first_modes`` to ``last_modes`` eigenfunctions, ``step`` at a time
+        (at most one mode per :data:`MIN_VERTICES_PER_MODE` vertices). Measured from the unrefined
+        GMDS maps, mean direct error: 9 faust_r pairs (template points) 0.0183 with 120 modes in
+        steps of 5, 0.0172 with 150 in steps of 3, 0.0172 with 200 in steps of 2, 0.0171 with 120
+        in steps of 5 searched exhaustively (four times slower); 9 sumner cat poses (every vertex)
+        0.0202 -> 0.0171, 3 horse poses 0.0164 -> 0.0151 (120 / 5 against 150 / 3).
     orthogonal : bool
         Project each functional map on the orthogonal matrices (isometries keep the bases'
         inner products). Off by default: on faust_r pairs the plain least-squares map of
@@ -54,8 +66,8 @@ class RefineOptions:
     """
 
     first_modes: int = 20
-    last_modes: int = 120
-    step: int = 5
+    last_modes: int = 150
+    step: int = 3
     orthogonal: bool = False
     sub_vertex: bool = True
 
@@ -112,6 +124,28 @@ def nearest_rows_near(queries: FloatArray, rows: FloatArray, rings: tuple[np.nda
                                np.asarray(start, dtype=np.int64), max_moves)
 
 
+def nearest_rows(queries: FloatArray, rows: FloatArray) -> np.ndarray:
+    """(n,) int: for each query the index of the nearest row, searched over all rows.
+
+    Brute force through matrix products, a block of queries at a time: in the 30 spectral
+    coordinates of a functional map on 5k-vertex meshes it took 0.2 s against 0.7 s for a
+    k-d tree (whose pruning fails in that many dimensions). Past ``BRUTE_FORCE_PAIRS``
+    query-row pairs the k-d tree is used, whose cost grows more slowly.
+    """
+    queries, rows = np.ascontiguousarray(queries, dtype=float), np.ascontiguousarray(rows, dtype=float)
+    if len(queries) * len(rows) > BRUTE_FORCE_PAIRS:
+        return cKDTree(rows).query(queries)[1].astype(np.int64)
+    norms = np.einsum("ij,ij->i", rows, rows)
+    out = np.empty(len(queries), dtype=np.int64)
+    block = max(1, BRUTE_FORCE_BLOCK // max(len(rows), 1))
+    for start in range(0, len(queries), block):
+        products = queries[start:start + block] @ rows.T
+        products *= -2.0
+        products += norms
+        out[start:start + block] = np.argmin(products, axis=1)
+    return out
+
+
 def two_rings(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
     """The vertices within two edges of each vertex, as compressed lists (offsets, neighbours)."""
     adjacency = (mesh.vertex_adjacency > 0).astype(np.int32)
@@ -121,10 +155,14 @@ def two_rings(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
     return rings.indptr.astype(np.int64), rings.indices.astype(np.int64)
 
 
-def _functional_map(phi_s: FloatArray, mass_s: FloatArray, images: FloatArray, orthogonal: bool) -> FloatArray:
-    """(k, k) map C with ``phi_s @ C ~ images`` in the source's mass inner product."""
-    weighted = phi_s.T * mass_s  # (k, M)
-    c = np.linalg.solve(weighted @ phi_s, weighted @ images)
+def _functional_map(weighted: FloatArray, gram: FloatArray, images: FloatArray, orthogonal: bool) -> FloatArray:
+    """(k, k) map C with ``phi_s @ C ~ images`` in the source's mass inner product.
+
+    ``weighted`` is ``(phi_s * mass).T`` and ``gram`` is ``weighted @ phi_s``, both for at least
+    k modes: the leading blocks of the largest basis serve every smaller one.
+    """
+    k = images.shape[1]
+    c = np.linalg.solve(gram[:k, :k], weighted[:k] @ images)
     if orthogonal:
         u, _, vt = np.linalg.svd(c)
         c = u @ vt
@@ -185,8 +223,10 @@ def zoomout(
         The last functional map.
     """
     c = None
+    weighted = np.ascontiguousarray(phi_s[:, :sizes[-1]].T * mass_s)  # (k, n)
+    gram = weighted @ phi_s[:, :sizes[-1]]
     for k in sizes:
-        c = _functional_map(phi_s[:, :k], mass_s, images[:, :k], orthogonal)
+        c = _functional_map(weighted, gram, images[:, :k], orthogonal)
         # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
         # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
         # the source's into the target basis)
@@ -197,19 +237,28 @@ def zoomout(
     return vertices, c
 
 
-def _modes_seen(phi: FloatArray, mass: FloatArray) -> bool:
-    """Whether the fitted vertices still tell the unit-area eigenfunctions ``phi`` apart.
+def seen_modes(phi: FloatArray, mass: FloatArray, sizes: list[int]) -> int:
+    """The largest of ``sizes`` whose unit-area eigenfunctions the fitted vertices still tell apart.
 
     Over the whole surface the eigenfunctions are orthonormal; over part of it their Gram
     matrix loses rank as modes come that live mostly in the left-out part, and their
     coefficients in the fitted map grow without bound. On the faces the smallest eigenvalue
     of the Gram matrix of 120 modes is 0.29 outside a 0.8 cm lip band (refined: 0.0013 error,
     as without a mask), 0.008 outside a 1.5 cm band and 0.001 outside a 2.5 cm one, where
-    the refinement took the map from 0.0013 to 0.0147 (and to 0.0064 with fewer modes). A
-    mask that hides that much keeps the map it came with.
+    the refinement took the map from 0.0013 to 0.0147 (and to 0.0064 with fewer modes). The
+    basis stops where that eigenvalue falls under :data:`MIN_SEEN`; it only falls as modes
+    are added (the blocks interlace).
+
+    Returns
+    -------
+    int
+        That size, or 0 when even the smallest basis is not seen.
     """
-    gram = (phi.T * mass) @ phi
-    return bool(np.linalg.eigvalsh(gram)[0] >= MIN_SEEN)
+    gram = (phi[:, :sizes[-1]].T * mass) @ phi[:, :sizes[-1]]
+    for k in reversed(sizes):
+        if np.linalg.eigvalsh(gram[:k, :k])[0] >= MIN_SEEN:
+            return k
+    return 0
 
 
 def basis_sizes(first: int, last: int, step: int) -> list[int]:
@@ -254,11 +303,15 @@ def iter_refine(
     last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE,
                    target.n_vertices // MIN_VERTICES_PER_MODE), 2)
     phi_s, phi_t = spectral_bases(source, target, last)
-    if source_mask is not None and not _modes_seen(phi_s[fitted], source.vertex_areas[fitted] / source.area):
-        return points  # the mask hides too much of the surface for its modes to be fitted
+    sizes = basis_sizes(options.first_modes, last, options.step)
+    if source_mask is not None:
+        # no more modes than the fitted part of the surface can tell apart
+        last = seen_modes(phi_s[fitted], source.vertex_areas[fitted] / source.area, sizes)
+        if last == 0:
+            return points  # the mask hides too much of the surface for even the first modes
+        sizes = [k for k in sizes if k <= last]
     images = carry_values(target, points.subset(fitted), phi_t)  # (n, k): target modes at each image
     vertices = points.nearest_vertices(target)
-    sizes = basis_sizes(options.first_modes, last, options.step)
     fitted_vertices, c = yield from zoomout(phi_s[fitted], source.vertex_areas[fitted], phi_t, two_rings(target),
                                             images, vertices[fitted], sizes, options.orthogonal)
     vertices = vertices.copy()

@@ -7,7 +7,12 @@ import pytest
 
 from gmds_core import GMDSOptions, match
 from gmds_core.distance_interpolation import pair_distances
-from gmds_core.commute_time import commute_time_embedding, laplacian_eigenpairs
+from gmds_core.commute_time import (
+    commute_time_embedding,
+    compute_laplacian_eigenpairs,
+    laplacian_eigenpairs,
+    prefetch_eigenpairs,
+)
 from gmds_core.embedding_stress import CombinedObjective, EmbeddingStress
 from gmds_core.errors import GMDSError
 from gmds_core.geodesics import GeodesicOracle
@@ -65,6 +70,18 @@ def test_commute_time_distance_on_the_sphere_matches_the_legendre_series(sphere,
 def test_embedding_is_cached_per_mesh(sphere):
     assert commute_time_embedding(sphere, 10) is commute_time_embedding(sphere, 10)
     assert commute_time_embedding(sphere, 10).shape == (sphere.n_vertices, 10)
+
+
+def test_a_smaller_count_is_the_leading_part_of_the_largest_solve():
+    mesh = humanoid(0.3, resolution=2)  # a new mesh: nothing cached yet, and the sparse solver's size
+    prefetch_eigenpairs(mesh, [12, 40])
+    values, vectors = laplacian_eigenpairs(mesh, 12)
+    assert np.shares_memory(vectors, laplacian_eigenpairs(mesh, 40)[1])
+    direct_values, direct_vectors = compute_laplacian_eigenpairs(mesh, 12)
+    np.testing.assert_allclose(values, direct_values, rtol=1e-6, atol=1e-9)
+    # the same eigenfunctions up to sign: mass inner products of +-1 on the diagonal
+    overlap = direct_vectors.T @ (mesh.vertex_areas[:, None] * vectors)
+    np.testing.assert_allclose(np.abs(np.diag(overlap)), 1.0, atol=1e-5)
 
 
 def test_too_many_modes_are_refused():
@@ -176,7 +193,7 @@ def test_commute_term_is_skipped_with_a_mask_or_when_turned_off(figure_pair):
         except StopIteration:
             return seen
 
-    laplacian = "Laplacian modes of both meshes (commute-time distances)"
+    laplacian = "commute-time distances of the samples"
     assert laplacian in messages(GMDSProblem(source, target))
     assert laplacian not in messages(GMDSProblem(source, target, source_mask=mask))
     assert laplacian not in messages(GMDSProblem(source, target), commute_weight=0.0, commute_weight_coarse=0.0)

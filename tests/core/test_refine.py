@@ -9,7 +9,17 @@ import pytest
 
 from gmds_core import GeodesicOracle, match, read_mesh
 from gmds_core.evaluation import geodesic_errors
-from gmds_core.refine import RefineOptions, _clamped_triangle_coordinates, iter_refine, refine_map
+from gmds_core import refine
+from gmds_core.refine import (
+    RefineOptions,
+    _clamped_triangle_coordinates,
+    basis_sizes,
+    iter_refine,
+    nearest_rows,
+    refine_map,
+    seen_modes,
+    spectral_bases,
+)
 from gmds_core.shapes import humanoid
 from gmds_core.surface_points import SurfacePoints
 
@@ -43,6 +53,15 @@ def test_clamped_triangle_coordinates_are_the_nearest_point_of_the_triangle(rng)
     grid = u[None, :, None] * e1[:, None, :] + v[None, :, None] * e2[:, None, :]
     best = np.min(np.sum((grid - r[:, None, :]) ** 2, axis=2), axis=1)
     assert np.all(found <= best + 1e-9)
+
+
+@pytest.mark.parametrize("brute_force_pairs", [10**8, 0])
+def test_nearest_rows_is_the_exact_nearest_neighbour(rng, monkeypatch, brute_force_pairs):
+    monkeypatch.setattr(refine, "BRUTE_FORCE_PAIRS", brute_force_pairs)  # both the products and the k-d tree
+    monkeypatch.setattr(refine, "BRUTE_FORCE_BLOCK", 1000)  # several blocks of queries
+    rows, queries = rng.normal(size=(300, 30)), rng.normal(size=(250, 30))
+    expected = np.argmin(np.linalg.norm(queries[:, None, :] - rows[None, :, :], axis=2), axis=1)
+    np.testing.assert_array_equal(nearest_rows(queries, rows), expected)
 
 
 def test_a_noisy_identity_is_pulled_back_to_the_identity(figure_pair, rng):
@@ -98,6 +117,26 @@ def test_a_mask_that_hides_too_much_to_fit_the_modes_keeps_the_map(figure_pair, 
     assert done.value.value is noisy
 
 
+def test_a_mask_limits_the_basis_to_the_modes_the_rest_tells_apart(figure_pair, rng):
+    """The head hidden (top tenth): the first modes are still seen and refined, not the last."""
+    mesh = figure_pair[0]
+    phi, _ = spectral_bases(mesh, mesh, 60)
+    mass = mesh.vertex_areas / mesh.area
+    sizes = basis_sizes(5, 60, 5)
+    assert seen_modes(phi, mass, sizes) == 60
+    mask = mesh.vertices[:, 1] > np.quantile(mesh.vertices[:, 1], 0.9)
+    seen = seen_modes(phi[~mask], mass[~mask], sizes)
+    assert 0 < seen < 60
+    noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 2, rng))
+    steps = iter_refine(mesh, mesh, noisy, RefineOptions(first_modes=5, last_modes=60, step=5), source_mask=mask)
+    reports = []
+    with pytest.raises(StopIteration) as done:
+        while True:
+            reports.append(next(steps))
+    assert [r.modes for r in reports] == [k for k in sizes if k <= seen]
+    assert np.array_equal(done.value.value.faces[mask], noisy.faces[mask])
+
+
 def test_the_map_must_have_one_point_per_source_vertex(figure_pair):
     source, target = figure_pair
     with pytest.raises(ValueError, match="points but"):
@@ -107,8 +146,9 @@ def test_the_map_must_have_one_point_per_source_vertex(figure_pair):
 @needs_data
 @pytest.mark.slow
 def test_refined_map_on_an_independently_meshed_faust_r_pair():
-    """tr_reg_020 -> tr_reg_024 (two poses of one person, own triangulations): measured 0.0193
-    direct error at the template points unrefined, 0.0169 refined (docs/accuracy.md)."""
+    """tr_reg_020 -> tr_reg_024 (two poses of one person, own triangulations): measured 0.0190
+    direct error at the template points unrefined, 0.0150 refined (docs/accuracy.md; 0.0167
+    with the earlier 120 modes in steps of 5)."""
     folder = DATA / "faust_r"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # both files have vertices at one position
@@ -120,5 +160,5 @@ def test_refined_map_on_an_independently_meshed_faust_r_pair():
     before = geodesic_errors(oracle, corr.dense.subset(template_s), template_t).mean()
     refined = refine_map(source, target, corr.dense)
     after = geodesic_errors(oracle, refined.subset(template_s), template_t).mean()
-    assert after < 0.0185
+    assert after < 0.016
     assert after < before - 0.001
