@@ -237,28 +237,22 @@ def zoomout(
     return vertices, c
 
 
-def seen_modes(phi: FloatArray, mass: FloatArray, sizes: list[int]) -> int:
-    """The largest of ``sizes`` whose unit-area eigenfunctions the fitted vertices still tell apart.
+def _modes_seen(phi: FloatArray, mass: FloatArray) -> bool:
+    """Whether the fitted vertices still tell the unit-area eigenfunctions ``phi`` apart.
 
     Over the whole surface the eigenfunctions are orthonormal; over part of it their Gram
     matrix loses rank as modes come that live mostly in the left-out part, and their
     coefficients in the fitted map grow without bound. On the faces the smallest eigenvalue
     of the Gram matrix of 120 modes is 0.29 outside a 0.8 cm lip band (refined: 0.0013 error,
     as without a mask), 0.008 outside a 1.5 cm band and 0.001 outside a 2.5 cm one, where
-    the refinement took the map from 0.0013 to 0.0147 (and to 0.0064 with fewer modes). The
-    basis stops where that eigenvalue falls under :data:`MIN_SEEN`; it only falls as modes
-    are added (the blocks interlace).
-
-    Returns
-    -------
-    int
-        That size, or 0 when even the smallest basis is not seen.
+    the refinement took the map from 0.0013 to 0.0147 (and to 0.0064 with fewer modes). A
+    mask that hides that much keeps the map it came with. Refining over only the modes that
+    are still seen was tried and is worse than not refining: on mouthPucker the 1.5 and 2.5 cm
+    bands went from 0.0007 and 0.0013 to 0.0052 and 0.0072 (the faces' eq. (6) map is already
+    that precise, and a short basis is coarser).
     """
-    gram = (phi[:, :sizes[-1]].T * mass) @ phi[:, :sizes[-1]]
-    for k in reversed(sizes):
-        if np.linalg.eigvalsh(gram[:k, :k])[0] >= MIN_SEEN:
-            return k
-    return 0
+    gram = (phi.T * mass) @ phi
+    return bool(np.linalg.eigvalsh(gram)[0] >= MIN_SEEN)
 
 
 def basis_sizes(first: int, last: int, step: int) -> list[int]:
@@ -303,13 +297,9 @@ def iter_refine(
     last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE,
                    target.n_vertices // MIN_VERTICES_PER_MODE), 2)
     phi_s, phi_t = spectral_bases(source, target, last)
+    if source_mask is not None and not _modes_seen(phi_s[fitted], source.vertex_areas[fitted] / source.area):
+        return points  # the mask hides too much of the surface for its modes to be fitted
     sizes = basis_sizes(options.first_modes, last, options.step)
-    if source_mask is not None:
-        # no more modes than the fitted part of the surface can tell apart
-        last = seen_modes(phi_s[fitted], source.vertex_areas[fitted] / source.area, sizes)
-        if last == 0:
-            return points  # the mask hides too much of the surface for even the first modes
-        sizes = [k for k in sizes if k <= last]
     images = carry_values(target, points.subset(fitted), phi_t)  # (n, k): target modes at each image
     vertices = points.nearest_vertices(target)
     fitted_vertices, c = yield from zoomout(phi_s[fitted], source.vertex_areas[fitted], phi_t, two_rings(target),
