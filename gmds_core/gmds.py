@@ -736,8 +736,19 @@ def _solve(problem, options, source_oracle, target_oracle):
         yield IterationReport("dense", n_levels, n_levels, message="mapping every source vertex")
         dense = dense_map(source_rows * size_ratio, target_oracle, final.final, neighbours=options.neighbours)
         if options.refine:
+            unrefined = dense
             dense = yield from refining(iter_refine(problem.source, target, dense, source_mask=problem.source_mask),
                                         "refining the dense map")
+            if problem.source_mask is not None and check is not None:
+                # a mask shortens the basis (refine.seen_modes), and a short basis can be coarser than
+                # eq. (6) (mouthPucker, 1.5 cm band: 0.0007 unrefined, 0.0052 refined over fewer modes)
+                scores = [score_map(check, d_source, weights, target_oracle, samples, m) for m in (unrefined, dense)]
+                if better_map(scores, SEED_SLACK) == 0:
+                    dense = unrefined
+                yield IterationReport("refine", n_levels, n_levels, message="kept the {} map (signature gap x "
+                                      "distortion {:.4f} against {:.4f} refined)".format(
+                                          "unrefined" if dense is unrefined else "refined",
+                                          scores[0].gap * scores[0].distortion, scores[1].gap * scores[1].distortion))
         if rival and signature_map is not None:
             dense, final, orientation = yield from second_start(dense, final, orientation, signature_map)
             records[-1] = final

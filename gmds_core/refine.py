@@ -54,9 +54,10 @@ class RefineOptions:
         The basis grows from ``first_modes`` to ``last_modes`` eigenfunctions, ``step`` at a time
         (at most one mode per :data:`MIN_VERTICES_PER_MODE` vertices). Measured from the unrefined
         GMDS maps, mean direct error: 9 faust_r pairs (template points) 0.0183 with 120 modes in
-        steps of 5, 0.0172 with 150 in steps of 3, 0.0172 with 200 in steps of 2, 0.0171 with 120
-        in steps of 5 searched exhaustively (four times slower); 9 sumner cat poses (every vertex)
-        0.0202 -> 0.0171, 3 horse poses 0.0164 -> 0.0151 (120 / 5 against 150 / 3).
+        steps of 5, 0.0178 in steps of 2, 0.0172 with 150 in steps of 3 (and 200 in steps of 2);
+        on 5 of them an exhaustive search at 120 / 5 gave what the descent gives at 120 / 2
+        (0.0171), four times slower. 9 sumner cat poses (every vertex) 0.0202 -> 0.0171, 3 horse
+        poses 0.0164 -> 0.0151 (120 / 5 against 150 / 3).
     orthogonal : bool
         Project each functional map on the orthogonal matrices (isometries keep the bases'
         inner products). Off by default: on faust_r pairs the plain least-squares map of
@@ -237,22 +238,28 @@ def zoomout(
     return vertices, c
 
 
-def _modes_seen(phi: FloatArray, mass: FloatArray) -> bool:
-    """Whether the fitted vertices still tell the unit-area eigenfunctions ``phi`` apart.
+def seen_modes(phi: FloatArray, mass: FloatArray, sizes: list[int]) -> int:
+    """The largest of ``sizes`` whose unit-area eigenfunctions the fitted vertices still tell apart.
 
     Over the whole surface the eigenfunctions are orthonormal; over part of it their Gram
     matrix loses rank as modes come that live mostly in the left-out part, and their
     coefficients in the fitted map grow without bound. On the faces the smallest eigenvalue
-    of the Gram matrix of 120 modes is 0.29 outside a 0.8 cm lip band (refined: 0.0013 error,
-    as without a mask), 0.008 outside a 1.5 cm band and 0.001 outside a 2.5 cm one, where
-    the refinement took the map from 0.0013 to 0.0147 (and to 0.0064 with fewer modes). A
-    mask that hides that much keeps the map it came with. Refining over only the modes that
-    are still seen was tried and is worse than not refining: on mouthPucker the 1.5 and 2.5 cm
-    bands went from 0.0007 and 0.0013 to 0.0052 and 0.0072 (the faces' eq. (6) map is already
-    that precise, and a short basis is coarser).
+    of the Gram matrix of 120 modes is 0.29 outside a 0.8 cm lip band, 0.008 outside a 1.5 cm
+    band and 0.001 outside a 2.5 cm one, where the refinement over all 120 took the map from
+    0.0013 to 0.0147. The basis stops where that eigenvalue falls under :data:`MIN_SEEN`; it
+    only falls as modes are added (the blocks interlace). A shorter basis is coarser: the
+    match keeps the refined map only where it scores better than the unrefined one.
+
+    Returns
+    -------
+    int
+        That size, or 0 when even the smallest basis is not seen.
     """
-    gram = (phi.T * mass) @ phi
-    return bool(np.linalg.eigvalsh(gram)[0] >= MIN_SEEN)
+    gram = (phi[:, :sizes[-1]].T * mass) @ phi[:, :sizes[-1]]
+    for k in reversed(sizes):
+        if np.linalg.eigvalsh(gram[:k, :k])[0] >= MIN_SEEN:
+            return k
+    return 0
 
 
 def basis_sizes(first: int, last: int, step: int) -> list[int]:
@@ -297,9 +304,13 @@ def iter_refine(
     last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE,
                    target.n_vertices // MIN_VERTICES_PER_MODE), 2)
     phi_s, phi_t = spectral_bases(source, target, last)
-    if source_mask is not None and not _modes_seen(phi_s[fitted], source.vertex_areas[fitted] / source.area):
-        return points  # the mask hides too much of the surface for its modes to be fitted
     sizes = basis_sizes(options.first_modes, last, options.step)
+    if source_mask is not None:
+        # no more modes than the fitted part of the surface can tell apart
+        last = seen_modes(phi_s[fitted], source.vertex_areas[fitted] / source.area, sizes)
+        if last == 0:
+            return points  # the mask hides too much of the surface for even the first modes
+        sizes = [k for k in sizes if k <= last]
     images = carry_values(target, points.subset(fitted), phi_t)  # (n, k): target modes at each image
     vertices = points.nearest_vertices(target)
     fitted_vertices, c = yield from zoomout(phi_s[fitted], source.vertex_areas[fitted], phi_t, two_rings(target),

@@ -13,9 +13,12 @@ from gmds_core import refine
 from gmds_core.refine import (
     RefineOptions,
     _clamped_triangle_coordinates,
+    basis_sizes,
     iter_refine,
     nearest_rows,
     refine_map,
+    seen_modes,
+    spectral_bases,
 )
 from gmds_core.shapes import humanoid
 from gmds_core.surface_points import SurfacePoints
@@ -112,6 +115,26 @@ def test_a_mask_that_hides_too_much_to_fit_the_modes_keeps_the_map(figure_pair, 
     with pytest.raises(StopIteration) as done:
         next(steps)
     assert done.value.value is noisy
+
+
+def test_a_mask_limits_the_basis_to_the_modes_the_rest_tells_apart(figure_pair, rng):
+    """The head hidden (top tenth): the first modes are still seen and refined, not the last."""
+    mesh = figure_pair[0]
+    phi, _ = spectral_bases(mesh, mesh, 60)
+    mass = mesh.vertex_areas / mesh.area
+    sizes = basis_sizes(5, 60, 5)
+    assert seen_modes(phi, mass, sizes) == 60
+    mask = mesh.vertices[:, 1] > np.quantile(mesh.vertices[:, 1], 0.9)
+    seen = seen_modes(phi[~mask], mass[~mask], sizes)
+    assert 0 < seen < 60
+    noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 2, rng))
+    steps = iter_refine(mesh, mesh, noisy, RefineOptions(first_modes=5, last_modes=60, step=5), source_mask=mask)
+    reports = []
+    with pytest.raises(StopIteration) as done:
+        while True:
+            reports.append(next(steps))
+    assert [r.modes for r in reports] == [k for k in sizes if k <= seen]
+    assert np.array_equal(done.value.value.faces[mask], noisy.faces[mask])
 
 
 def test_the_map_must_have_one_point_per_source_vertex(figure_pair):
