@@ -38,6 +38,10 @@ MIN_VERTICES_PER_MODE = 5
 #: least share of its unit norm that every combination of the modes must keep on the fitted
 #: vertices for a masked map to be refined
 MIN_SEEN = 0.25
+#: modes over which the two unit-area spectra are compared (a running median), and the median of
+#: ``|log(lambda_k(source) / lambda_k(target))|`` above which the bases no longer correspond
+SPECTRUM_WINDOW = 30
+SPECTRUM_TOLERANCE = 0.06
 #: query-row pairs up to which :func:`nearest_rows` compares all of them (about 10k x 10k)
 BRUTE_FORCE_PAIRS = 10**8
 #: distances held at once by :func:`nearest_rows` (8 MB)
@@ -262,6 +266,36 @@ def seen_modes(phi: FloatArray, mass: FloatArray, sizes: list[int]) -> int:
     return 0
 
 
+def agreeing_modes(values_s: FloatArray, values_t: FloatArray, first: int, last: int) -> int:
+    """The basis size up to which the two surfaces' spectra agree.
+
+    Isometric surfaces of one area have one spectrum; where two surfaces differ in shape their
+    eigenvalues part as the frequency grows, and the higher eigenfunctions no longer correspond
+    (each is a standing wave of its own surface). Measured over 30-mode windows from mode 20
+    (median of ``|log|`` of the ratio of the unit-area eigenvalues): at most 0.027 on the sumner
+    poses and the faces, up to 0.041 between two faust_r people of different build, and 0.087
+    from lion to cat, whose first window over :data:`SPECTRUM_TOLERANCE` starts at mode 52.
+    lion -> cat refined over 60 modes: 0.0221 error, over 150: 0.0259.
+
+    Parameters
+    ----------
+    values_s, values_t : (>= last,) float
+        Ascending eigenvalues of the unit-area surfaces (``lambda * area``).
+    first, last : int
+        The smallest and the largest basis size asked for.
+
+    Returns
+    -------
+    int
+        ``last``, or the first mode of the first window where the spectra part (at least ``first``).
+    """
+    ratio = np.abs(np.log(np.maximum(values_s[1:last], 1e-12) / np.maximum(values_t[1:last], 1e-12)))
+    for start in range(max(first - 1, 0), len(ratio) - SPECTRUM_WINDOW + 1):  # ratio[i] is mode i + 1
+        if np.median(ratio[start:start + SPECTRUM_WINDOW]) > SPECTRUM_TOLERANCE:
+            return max(first, start + 1)
+    return last
+
+
 def basis_sizes(first: int, last: int, step: int) -> list[int]:
     """``first, first + step, ...`` up to and including ``last``."""
     sizes = list(range(min(first, last), last + 1, max(step, 1)))
@@ -303,6 +337,9 @@ def iter_refine(
     # at least MIN_VERTICES_PER_MODE fitted vertices a mode: more modes than that fit the noise of the map
     last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE,
                    target.n_vertices // MIN_VERTICES_PER_MODE), 2)
+    # no higher than where the two spectra part: there the bases no longer correspond
+    last = agreeing_modes(laplacian_eigenpairs(source, last)[0] * source.area,
+                          laplacian_eigenpairs(target, last)[0] * target.area, options.first_modes, last)
     phi_s, phi_t = spectral_bases(source, target, last)
     sizes = basis_sizes(options.first_modes, last, options.step)
     if source_mask is not None:

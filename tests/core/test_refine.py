@@ -7,12 +7,15 @@ import warnings
 import numpy as np
 import pytest
 
-from gmds_core import GeodesicOracle, match, read_mesh
+from gmds_core import GeodesicOracle, match, read_mesh, refine
+from gmds_core.commute_time import laplacian_eigenpairs
 from gmds_core.evaluation import geodesic_errors
-from gmds_core import refine
+from gmds_core.mesh import TriMesh
 from gmds_core.refine import (
+    SPECTRUM_WINDOW,
     RefineOptions,
     _clamped_triangle_coordinates,
+    agreeing_modes,
     basis_sizes,
     iter_refine,
     nearest_rows,
@@ -135,6 +138,24 @@ def test_a_mask_limits_the_basis_to_the_modes_the_rest_tells_apart(figure_pair, 
             reports.append(next(steps))
     assert [r.modes for r in reports] == [k for k in sizes if k <= seen]
     assert np.array_equal(done.value.value.faces[mask], noisy.faces[mask])
+
+
+def test_the_basis_stops_where_the_two_spectra_part():
+    """Weyl's law for both up to mode 60, then the target's eigenvalues grow 20 % faster."""
+    modes = np.arange(150, dtype=float)
+    weyl = 4 * np.pi * modes
+    assert agreeing_modes(weyl, weyl * 1.01, 20, 150) == 150  # one percent apart everywhere: they agree
+    parted = weyl * np.where(modes < 60, 1.0, 1.2)
+    assert agreeing_modes(weyl, parted, 20, 150) == pytest.approx(60, abs=SPECTRUM_WINDOW // 2 + 1)
+    assert agreeing_modes(weyl, weyl * 1.5, 20, 150) == 20  # never below the first size
+
+
+def test_a_scaled_copy_has_the_same_spectrum_and_the_whole_basis(figure_pair):
+    source = figure_pair[0]
+    scaled = TriMesh(source.vertices * 1000.0, source.faces, name="scaled")
+    values_s = laplacian_eigenpairs(source, 60)[0] * source.area
+    values_t = laplacian_eigenpairs(scaled, 60)[0] * scaled.area
+    assert agreeing_modes(values_s, values_t, 10, 60) == 60
 
 
 def test_the_map_must_have_one_point_per_source_vertex(figure_pair):
