@@ -625,8 +625,7 @@ def _solve(problem, options, source_oracle, target_oracle):
                 f"{polished_score.gap * polished_score.distortion:.4f})"))
             other, final = polished_dense, polished
         else:
-            final = replaced(final, other.subset(samples), EmbeddingObjective(
-                target_oracle, d_source, objective_weights(n_levels, n), options.p))
+            final = replaced(final, other.subset(samples), geodesic)
         return other, final, orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
 
     # -- coarsest level: the best of several hypotheses (automatic ones, and one from the seeds)
