@@ -6,6 +6,7 @@ point, the return value the :class:`Correspondence`); ``match`` runs it to the e
 
 from __future__ import annotations
 
+import os
 from collections.abc import Generator
 from dataclasses import replace
 
@@ -110,7 +111,8 @@ def iter_match(
     -----
     While the solver runs, BLAS keeps one thread: the fast marching has its own two, and
     OpenBLAS threads spinning after each small matrix product slowed it by 1.5 s of a
-    12 s horse match on two cores.
+    12 s horse match on two cores (the Laplacian eigen-solve, one large
+    computation before any fast marching, takes every core).
     """
     with threadpool_limits(limits=1, user_api="blas"):
         return (yield from _solve(problem, options or GMDSOptions(), source_oracle, target_oracle))
@@ -142,8 +144,11 @@ def _solve(problem, options, source_oracle, target_oracle):
     counts += [RefineOptions().last_modes] if options.dense and options.refine else []
     if counts:
         yield IterationReport("geodesics", message="Laplacian modes of both meshes")
-        for mesh in (problem.source, target):
-            prefetch_eigenpairs(mesh, counts)
+        # the eigen-solver's orthogonalizations are large matrix products: every core helps
+        # (1.19 s -> 0.83 s for 150 modes of two faust_r meshes on two cores)
+        with threadpool_limits(limits=os.cpu_count() or 1, user_api="blas"):
+            for mesh in (problem.source, target):
+                prefetch_eigenpairs(mesh, counts)
     commute = None
     if problem.source_mask is None and options.uses_commute_time:
         yield IterationReport("geodesics", message="commute-time distances of the samples")
