@@ -12,10 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from gmds_core import Correspondence, ErrorReport, GeodesicOracle, IterationReport, SurfacePoints
-from gmds_core.dense_map import dense_map
-from gmds_core.distance_interpolation import pair_distances, vertex_point_distances
-from gmds_core.evaluation import evaluate_truth
-from gmds_core.ground_truth import GroundTruth
+from gmds_core.geodesics.interpolation import pair_distances, vertex_point_distances
+from gmds_core.io.ground_truth import GroundTruth
+from gmds_core.solver.dense_map import dense_map
+from gmds_core.solver.evaluation import evaluate_truth
 
 __all__ = ["Analysis", "ERROR_CURVE_MAX", "analyse", "error_curve", "per_point_distortion"]
 

@@ -25,8 +25,8 @@ from PySide6.QtWidgets import (
 )
 
 from gmds_core import GMDSError
-from gmds_core.blending import Blend, blend_pair
-from gmds_core.texture_images import read_texture, vertex_texture_colors
+from gmds_core.calculus.blending import Blend, blend_pair
+from gmds_core.io.texture_images import read_texture, vertex_texture_colors
 
 from .document import Document
 from .shape_display import ShapeDisplay

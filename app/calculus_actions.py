@@ -18,9 +18,9 @@ from PySide6.QtGui import QActionGroup
 from PySide6.QtWidgets import QComboBox, QFileDialog, QLabel, QToolBar
 
 from gmds_core import GMDSError, read_mesh
-from gmds_core.ensemble import corresponding_positions
-from gmds_core.obj_export import write_textured_obj
-from gmds_core.sequence import frames_in_folder
+from gmds_core.calculus.ensemble import corresponding_positions
+from gmds_core.io.obj_export import write_textured_obj
+from gmds_core.sequence.local import frames_in_folder
 
 from .animation_export import write_gif
 from .blend_panel import BlendPanel

@@ -12,7 +12,7 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 
 from gmds_core import Correspondence, GMDSError, GMDSOptions, GMDSProblem, IterationReport, TriMesh
-from gmds_core.ground_truth import GroundTruth, read_ground_truth, read_template_truth
+from gmds_core.io.ground_truth import GroundTruth, read_ground_truth, read_template_truth
 
 from .analysis import Analysis
 from .seeds import SeedPairs
@@ -26,7 +26,7 @@ MIN_SEEDS = 3
 
 
 def read_truth(spec: TruthSpec | str | dict, source: TriMesh, target: TriMesh) -> GroundTruth:
-    """Read a ground-truth choice with the core readers (:mod:`gmds_core.ground_truth`).
+    """Read a ground-truth choice with the core readers (:mod:`gmds_core.io.ground_truth`).
 
     Parameters
     ----------

@@ -12,7 +12,7 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 
 from gmds_core import GMDSError, TriMesh
-from gmds_core.ensemble import Ensemble, ShapeBasis, build_ensemble
+from gmds_core.calculus.ensemble import Ensemble, ShapeBasis, build_ensemble
 
 __all__ = ["EnsembleShapes"]
 

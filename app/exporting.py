@@ -9,7 +9,6 @@ import numpy as np
 from PIL import Image
 
 from gmds_core import Correspondence, TriMesh
-
 from gmds_core.atomic import atomic_write
 
 __all__ = ["write_correspondence", "write_csv", "write_png"]

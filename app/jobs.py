@@ -17,7 +17,7 @@ from gmds_core import (
     TriMesh,
     iter_match,
 )
-from gmds_core.ground_truth import GroundTruth
+from gmds_core.io.ground_truth import GroundTruth
 
 from .analysis import Analysis, analyse
 

@@ -25,7 +25,7 @@ from PySide6.QtWidgets import (
 )
 
 from gmds_core import GMDSError, read_mesh
-from gmds_core.demo import ensure_demo_pair
+from gmds_core.shapes.demo_pair import ensure_demo_pair
 
 from .accuracy_panel import AccuracyPanel
 from .autosave import INTERVAL_MS, Autosave, autosave_folder

@@ -10,8 +10,8 @@ import os
 
 import numpy as np
 
-from gmds_core.vertex_files import read_mask as _read_mask
-from gmds_core.vertex_files import write_mask
+from gmds_core.io.vertex_files import read_mask as _read_mask
+from gmds_core.io.vertex_files import write_mask
 
 __all__ = ["read_mask", "write_mask"]
 

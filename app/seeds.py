@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gmds_core.vertex_files import parse_seeds
+from gmds_core.io.vertex_files import parse_seeds
 
 __all__ = ["SeedPairs", "parse_seed_pairs"]
 

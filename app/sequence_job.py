@@ -1,6 +1,6 @@
 """Body painting / virtual makeup as a background job on Dask: one textured reference onto many frames.
 
-The job runs ``gmds_core.distributed_sequence.iter_sequence`` (the code path of
+The job runs ``gmds_core.sequence.distributed.iter_sequence`` (the code path of
 ``gmds sequence --workers N``) on a local cluster it starts and stops, or on a running one.
 Each frame's map and textured OBJ go to the output folder as soon as it is done, atomically,
 so a cancelled run resumes on a rerun; finished frames are read back for the playback.
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from gmds_core import GMDSError, GMDSOptions, IterationReport
-from gmds_core.distributed_sequence import (
+from gmds_core.sequence.distributed import (
     FrameOutcome,
     SequenceProgress,
     SequenceSettings,
@@ -26,7 +26,7 @@ from gmds_core.distributed_sequence import (
     read_painted_frame,
     with_texture_file,
 )
-from gmds_core.sequence import PaintedFrame
+from gmds_core.sequence.local import PaintedFrame
 
 from .texture_view import Painted
 

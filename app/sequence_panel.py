@@ -12,8 +12,8 @@ import numpy as np
 from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import QGridLayout, QLabel, QPushButton, QSlider, QSpinBox, QVBoxLayout, QWidget
 
-from gmds_core.sequence import PaintedFrame
-from gmds_core.texture_images import vertex_texture_colors
+from gmds_core.io.texture_images import vertex_texture_colors
+from gmds_core.sequence.local import PaintedFrame
 
 from .mesh_view import MeshView
 from .sequence_run_form import SequenceRunForm

@@ -19,7 +19,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from gmds_core.distributed_sequence import SequenceProgress
+from gmds_core.sequence.distributed import SequenceProgress
 
 from .sequence_job import SequenceRun
 

@@ -16,9 +16,9 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 
 from gmds_core import GMDSError, SurfacePoints, TriMesh
-from gmds_core.generated_textures import coordinate_colors, generated_texture, projection_uv
-from gmds_core.texture_images import read_texture, vertex_texture_colors
-from gmds_core.texture_transfer import transfer_colors, transfer_texture
+from gmds_core.calculus.generated_textures import coordinate_colors, generated_texture, projection_uv
+from gmds_core.calculus.texture_transfer import transfer_colors, transfer_texture
+from gmds_core.io.texture_images import read_texture, vertex_texture_colors
 
 from .document import Document
 

@@ -1,7 +1,7 @@
 """Which ground truth the viewer uses: identity, a vertex map or template points (no Qt, no reading).
 
 A :class:`TruthSpec` is what the user chose (and what a session stores); ``document.read_truth``
-reads it with the core readers of :mod:`gmds_core.ground_truth`. Template points come as one
+reads it with the core readers of :mod:`gmds_core.io.ground_truth`. Template points come as one
 ``.vts`` file a mesh; :func:`template_partner` and :func:`mirror_partner` find the target's
 files beside the source's when they follow the dataset's naming (``tr_reg_001.off`` ->
 ``tr_reg_001.vts``, ``tr_reg_001.sym.vts``).

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from gmds_core import TriMesh
-from gmds_core.partial import rim_band
+from gmds_core.solver.partial import rim_band
 
 FACES = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "faces"
 

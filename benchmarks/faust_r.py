@@ -9,7 +9,7 @@ In one process, for every pair: our automatic match ``gmds_core.match(source, ta
 (default options unless overridden) and pyFM (PyPI ``pyfmaps``, ``pip install -e ".[bench]"``)
 with its README settings: WKS descriptors, a 30 x 30 functional map refined by ZoomOut to 110 x 110,
 and the point-to-point map of every source vertex. Both maps are scored by
-:func:`gmds_core.evaluation.evaluate_truth` at the same points: the 5,000 template points of
+:func:`gmds_core.solver.evaluation.evaluate_truth` at the same points: the 5,000 template points of
 FAUST_r (``.vts``, the literature's protocol), every source vertex on the sumner and face pairs
 (identity truth, or lion2cat.txt), with the left/right mirror from ``.sym.vts`` or the ``.sym``
 maps. Seconds are the wall time of the whole match after the meshes were read (geodesics,
@@ -39,14 +39,14 @@ from threadpoolctl import threadpool_info, threadpool_limits
 
 from gmds_core import GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, match, read_mesh
 from gmds_core.atomic import replace_file
-from gmds_core.evaluation import ErrorReport, evaluate_truth
-from gmds_core.ground_truth import (
+from gmds_core.io.ground_truth import (
     GroundTruth,
     identity_truth,
     read_symmetry,
     read_template_truth,
     read_vertex_map,
 )
+from gmds_core.solver.evaluation import ErrorReport, evaluate_truth
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 FACE_EXPRESSIONS = ("browInnerUp_L", "cheekPuff_L", "eyeBlink_L", "jawOpen", "mouthPucker", "mouthSmile_L",

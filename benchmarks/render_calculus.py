@@ -25,15 +25,16 @@ sys.path.insert(0, str(ROOT))
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 from face_data import lip_mask  # noqa: E402
+
 from gmds_core import (  # noqa: E402
     GMDSOptions,
     SurfacePoints,
     TriMesh,
     blend_pair,
     build_ensemble,
+    checkerboard,
     load_correspondence,
     match,
-    checkerboard,
     numbered_grid,
     projection_uv,
     read_mesh,
@@ -184,7 +185,7 @@ def virtual_makeup(frames: list[str], cache: Path) -> None:
         key = cache / f"makeup_{name}.npz"
         frame = load(faces / f"{name}.obj")
         if key.is_file():
-            from gmds_core.map_inversion import invert_dense_map
+            from gmds_core.calculus.map_inversion import invert_dense_map
 
             back = invert_dense_map(neutral, frame, load_correspondence(key).dense)
             meshes.append(transfer_texture(frame, neutral, back))

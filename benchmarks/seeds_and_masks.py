@@ -35,9 +35,9 @@ import numpy as np
 
 from gmds_core import GeodesicOracle, TriMesh, match, read_mesh
 from gmds_core.atomic import replace_file
-from gmds_core.evaluation import geodesic_errors
-from gmds_core.partial import rim_band
-from gmds_core.sampling import farthest_point_sampling
+from gmds_core.geodesics.sampling import farthest_point_sampling
+from gmds_core.solver.evaluation import geodesic_errors
+from gmds_core.solver.partial import rim_band
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from face_data import FACES  # noqa: E402

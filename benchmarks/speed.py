@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from gmds_core import GeodesicOracle, GMDSOptions, SurfacePoints, farthest_point_sampling, match, read_mesh
-from gmds_core.objective import EmbeddingObjective
+from gmds_core.solver.objective import EmbeddingObjective
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "sumner"
 

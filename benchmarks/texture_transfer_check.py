@@ -30,9 +30,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from face_data import FACES, lip_mask  # noqa: E402
+
 from gmds_core import GMDSOptions, SurfacePoints, match, propagate_texture, read_mesh  # noqa: E402
-from gmds_core.texture_transfer import carry_uv  # noqa: E402
 from gmds_core.atomic import replace_file  # noqa: E402
+from gmds_core.calculus.texture_transfer import carry_uv  # noqa: E402
 
 EXPRESSIONS = ("browInnerUp_L", "cheekPuff_L", "eyeBlink_L", "jawOpen", "mouthPucker", "mouthSmile_L", "mouthSmile_R")
 IDENTITIES = ("identity000", "identity001")

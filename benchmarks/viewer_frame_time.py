@@ -26,11 +26,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+from memory import subdivided  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
 from app.main_window import MainWindow  # noqa: E402
 from gmds_core import read_mesh, write_mesh  # noqa: E402
-from memory import subdivided  # noqa: E402
 
 SUMNER = ROOT / ".." / "shared" / "data" / "sumner"
 

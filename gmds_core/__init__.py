@@ -7,23 +7,29 @@ and Texture Manipulation" (IEEE TVCG 2007), Sections 2-4 (correspondence) and 5-
 >>> corr = match(read_mesh("a.obj"), read_mesh("b.obj"), n_samples=200)  # doctest: +SKIP
 """
 
-from .blending import Blend, blend_pair, insert_frames
-from .correspondence import Correspondence, LevelRecord, load_correspondence
+from .calculus.blending import Blend, blend_pair, insert_frames
+from .calculus.ensemble import Ensemble, ShapeBasis, build_ensemble, corresponding_positions
+from .calculus.generated_textures import checkerboard, coordinate_colors, numbered_grid, projection_uv
+from .calculus.map_inversion import invert_dense_map
+from .calculus.rigid_alignment import RigidTransform, fit_rigid
+from .calculus.texture_transfer import carry_uv, carry_values, transfer_colors, transfer_texture, transfer_uv
 from .errors import GMDSError, MeshError
-from .evaluation import ErrorReport, evaluate_map, geodesic_errors
-from .geodesics import GeodesicOracle, geodesic_matrix
-from .gmds import GMDSOptions, GMDSProblem, IterationReport, iter_match, match
+from .geodesics.oracle import GeodesicOracle, geodesic_matrix
+from .geodesics.sampling import farthest_point_sampling
+from .io.mesh_io import read_mesh, write_mesh
+from .io.obj_export import write_textured_obj
+from .io.texture_images import read_texture, resample_texture, sample_texture, write_texture
 from .mesh import TriMesh
-from .ensemble import Ensemble, ShapeBasis, build_ensemble, corresponding_positions
-from .generated_textures import checkerboard, coordinate_colors, numbered_grid, projection_uv
-from .map_inversion import invert_dense_map
-from .mesh_io import read_mesh, write_mesh
-from .obj_export import write_textured_obj
-from .rigid_alignment import RigidTransform, fit_rigid
-from .sequence import PaintedFrame, SequenceReport, frames_in_folder, iter_texture_propagation, propagate_texture
-from .texture_images import read_texture, resample_texture, sample_texture, write_texture
-from .texture_transfer import carry_uv, carry_values, transfer_colors, transfer_texture, transfer_uv
-from .sampling import farthest_point_sampling
+from .sequence.local import (
+    PaintedFrame,
+    SequenceReport,
+    frames_in_folder,
+    iter_texture_propagation,
+    propagate_texture,
+)
+from .solver.correspondence import Correspondence, LevelRecord, load_correspondence
+from .solver.evaluation import ErrorReport, evaluate_map, geodesic_errors
+from .solver.gmds import GMDSOptions, GMDSProblem, IterationReport, iter_match, match
 from .surface_points import SurfacePoints
 
 __all__ = [

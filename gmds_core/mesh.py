@@ -43,7 +43,7 @@ class TriMesh:
     -----
     Arrays are copied and made read-only, so a mesh can be shared between
     threads and cached quantities never go stale. Validation of user files
-    happens in :func:`gmds_core.mesh_io.read_mesh`; this class only checks
+    happens in :func:`gmds_core.io.mesh_io.read_mesh`; this class only checks
     shapes and index ranges.
     """
 

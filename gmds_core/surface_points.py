@@ -1,4 +1,4 @@
-"""Points on a triangle mesh as (triangle, barycentric coordinates)."""
+"""Points on a triangle mesh as (triangle, barycentric coordinates), and vertex values read at them."""
 
 from __future__ import annotations
 
@@ -6,10 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import GMDSError
 from .mesh import TriMesh
 from .typed import FloatArray, IndexArray
 
-__all__ = ["SurfacePoints"]
+__all__ = ["SurfacePoints", "carry_values"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,8 +88,32 @@ class SurfacePoints:
 
     def to_cartesian(self, mesh: TriMesh) -> FloatArray:
         """(N, 3) float: positions in space."""
-        return np.einsum("ni,nij->nj", self.bary, mesh.corners[self.faces])
+        return carry_values(mesh, self, mesh.vertices)
 
     def nearest_vertices(self, mesh: TriMesh) -> IndexArray:
         """(N,) int: the corner with the largest barycentric weight."""
         return mesh.faces[self.faces, np.argmax(self.bary, axis=1)]
+
+
+def carry_values(target: TriMesh, points: SurfacePoints, values: FloatArray) -> FloatArray:
+    """Per-vertex values of ``target`` evaluated at surface points (barycentric interpolation).
+
+    Parameters
+    ----------
+    target : TriMesh
+        M_t vertices.
+    points : SurfacePoints
+        N points on ``target``.
+    values : (M_t,) or (M_t, k) float
+        One value (or row) per target vertex: colours, positions, ...
+
+    Returns
+    -------
+    (N,) or (N, k) float
+    """
+    values = np.asarray(values, dtype=np.float64)
+    if values.shape[0] != target.n_vertices:
+        raise GMDSError(f"{values.shape[0]} values given for the {target.n_vertices} vertices of {target.name}")
+    flat = values.reshape(target.n_vertices, -1)
+    out = np.einsum("ni,nik->nk", points.bary, flat[target.faces[points.faces]])
+    return out.reshape((len(points),) + values.shape[1:])

@@ -6,7 +6,15 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from gmds_core import GMDSError, SurfacePoints, TriMesh, blend_pair, checkerboard, insert_frames, write_texture
+from gmds_core import (
+    GMDSError,
+    SurfacePoints,
+    TriMesh,
+    blend_pair,
+    checkerboard,
+    insert_frames,
+    write_texture,
+)
 from gmds_core.shapes import humanoid
 
 

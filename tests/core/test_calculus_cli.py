@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gmds_core import Correspondence, SurfacePoints, read_mesh, write_mesh
-from gmds_core.cli import main
+from gmds_core.cli.main import main
 from gmds_core.shapes import humanoid
 
 SMALL = ["--samples", "30", "--levels", "2"]

@@ -23,8 +23,8 @@ from gmds_core import (
     transfer_texture,
     write_textured_obj,
 )
+from gmds_core.io.texture_images import bake_texture
 from gmds_core.shapes import humanoid, plane_grid
-from gmds_core.texture_images import bake_texture
 
 
 @pytest.fixture(scope="module")

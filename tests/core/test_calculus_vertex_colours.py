@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from gmds_core import GMDSError, TriMesh
-from gmds_core.generated_textures import checkerboard, projection_uv
-from gmds_core.texture_images import vertex_texture_colors
+from gmds_core.calculus.generated_textures import checkerboard, projection_uv
+from gmds_core.io.texture_images import vertex_texture_colors
 
 
 def test_a_uniform_image_colours_every_vertex_alike(plane):

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from gmds_core import read_mesh
-from gmds_core.cli import main
-from gmds_core.correspondence import load_correspondence
-from gmds_core.gmds import SEED_SLACK
-from gmds_core.demo import write_demo_pair
+from gmds_core.cli.main import main
+from gmds_core.shapes.demo_pair import write_demo_pair
+from gmds_core.solver.correspondence import load_correspondence
+from gmds_core.solver.gmds import SEED_SLACK
 
 
 @pytest.fixture(scope="module")

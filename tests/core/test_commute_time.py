@@ -6,20 +6,20 @@ import numpy as np
 import pytest
 
 from gmds_core import GMDSOptions, match
-from gmds_core.distance_interpolation import pair_distances
-from gmds_core.commute_time import (
+from gmds_core.errors import GMDSError
+from gmds_core.geodesics.interpolation import pair_distances
+from gmds_core.geodesics.oracle import GeodesicOracle
+from gmds_core.mesh import TriMesh
+from gmds_core.shapes import humanoid, sphere_geodesic
+from gmds_core.solver.embedding_stress import CombinedObjective, EmbeddingStress
+from gmds_core.solver.gmds import GMDSProblem, iter_match
+from gmds_core.solver.objective import EmbeddingObjective
+from gmds_core.spectral.laplacian import (
     commute_time_embedding,
     compute_laplacian_eigenpairs,
     laplacian_eigenpairs,
     prefetch_eigenpairs,
 )
-from gmds_core.embedding_stress import CombinedObjective, EmbeddingStress
-from gmds_core.errors import GMDSError
-from gmds_core.geodesics import GeodesicOracle
-from gmds_core.gmds import GMDSProblem, iter_match
-from gmds_core.mesh import TriMesh
-from gmds_core.objective import EmbeddingObjective
-from gmds_core.shapes import humanoid, sphere_geodesic
 from gmds_core.surface_points import SurfacePoints
 from gmds_core.surface_walk import walk
 

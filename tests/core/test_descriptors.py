@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from gmds_core.descriptors import SignatureCheck, wave_kernel_signature
-from gmds_core.geodesics import GeodesicOracle
+from gmds_core.geodesics.oracle import GeodesicOracle
+from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.mesh import TriMesh, vertex_normals
-from gmds_core.sampling import farthest_point_sampling
 from gmds_core.shapes import humanoid, icosphere
+from gmds_core.solver.signature_check import SignatureCheck
+from gmds_core.spectral.signatures import wave_kernel_signature
 from gmds_core.surface_points import SurfacePoints
 
 

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from gmds_core import GeodesicOracle, GMDSOptions, TriMesh, read_mesh
-from gmds_core.evaluation import geodesic_errors
-from gmds_core.functional_map import _commuting_normal_matrix, _weighted_products
-from gmds_core.generators import run_to_end
-from gmds_core.gmds import GMDSProblem, iter_match
-from gmds_core.second_start import MapScore, better_map, iter_signature_map
+from gmds_core.generators import drain
+from gmds_core.solver.evaluation import geodesic_errors
+from gmds_core.solver.gmds import GMDSProblem, iter_match
+from gmds_core.solver.second_start import MapScore, better_map, iter_signature_map
+from gmds_core.spectral.functional_map import _commuting_normal_matrix, _weighted_products
 
 from ..conftest import DATA, needs_data
 
@@ -59,7 +59,7 @@ def test_the_signatures_map_onto_a_mirror_image_swaps_left_and_right():
     (measured 0.025 from the swapped truth, 0.46 from the identity)."""
     body = _faust("tr_reg_072")
     mirror = TriMesh(body.vertices * [-1.0, 1.0, 1.0], body.faces[:, ::-1], name="mirror image")
-    mapped = run_to_end(iter_signature_map(body, mirror))
+    mapped = drain(iter_signature_map(body, mirror))
     oracle = GeodesicOracle(mirror, "fmm")
     template = _template("tr_reg_072")
     assert geodesic_errors(oracle, mapped.subset(template), _template("tr_reg_072", mirrored=True)).mean() < 0.035
@@ -91,4 +91,4 @@ def test_a_match_gmds_alone_turns_front_to_back_comes_out_right_with_the_signatu
     assert error(corr) < 0.023
     assert corr.quality.orientation > 0.5 and not corr.quality.doubtful
     alone = iter_match(GMDSProblem(source, target), GMDSOptions(dense=True, second_start=False))
-    assert error(run_to_end(alone)) > 0.3
+    assert error(drain(alone)) > 0.3

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gmds_core.errors import GMDSError
-from gmds_core.geodesics import GeodesicOracle, geodesic_matrix
+from gmds_core.geodesics.oracle import GeodesicOracle, geodesic_matrix
 from gmds_core.shapes import cylinder_geodesic, sphere_geodesic
 
 

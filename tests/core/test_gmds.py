@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from gmds_core import GMDSError, GMDSOptions, GMDSProblem, GeodesicOracle, evaluate_map, iter_match, match
-from gmds_core.distance_interpolation import vertex_point_distances
-from gmds_core.gmds import SEED_SLACK
-from gmds_core.optimize import minimize
-from gmds_core.objective import EmbeddingObjective
-from gmds_core.sampling import farthest_point_sampling, level_sizes
+from gmds_core import GeodesicOracle, GMDSError, GMDSOptions, GMDSProblem, evaluate_map, iter_match, match
+from gmds_core.geodesics.interpolation import vertex_point_distances
+from gmds_core.geodesics.sampling import farthest_point_sampling, level_sizes
 from gmds_core.shapes import humanoid
+from gmds_core.solver.gmds import SEED_SLACK
+from gmds_core.solver.objective import EmbeddingObjective
+from gmds_core.solver.optimize import minimize
 
 from ..conftest import DATA, needs_data
 

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from gmds_core import GeodesicOracle, GMDSError, SurfacePoints, TriMesh
-from gmds_core.evaluation import evaluate_map, evaluate_truth
-from gmds_core.ground_truth import (
+from gmds_core.io.ground_truth import (
     GroundTruth,
     identity_truth,
     read_ground_truth,
@@ -16,6 +15,7 @@ from gmds_core.ground_truth import (
     read_vertex_map,
 )
 from gmds_core.shapes import plane_grid
+from gmds_core.solver.evaluation import evaluate_map, evaluate_truth
 
 from ..conftest import DATA, needs_data
 
@@ -221,7 +221,7 @@ def test_real_faust_pair_through_the_vts_protocol():
 def figure_match(tmp_path_factory):
     """A small humanoid matched into a second pose, with and without the dense map."""
     from gmds_core import write_mesh
-    from gmds_core.cli import main
+    from gmds_core.cli.main import main
     from gmds_core.shapes import humanoid
 
     folder = tmp_path_factory.mktemp("figure")
@@ -235,7 +235,7 @@ def figure_match(tmp_path_factory):
 
 
 def scored(capsys, *args) -> tuple[int, str, str]:
-    from gmds_core.cli import main
+    from gmds_core.cli.main import main
 
     code = main([str(a) for a in args])
     out = capsys.readouterr()

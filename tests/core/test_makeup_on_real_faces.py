@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from gmds_core import GMDSOptions, propagate_texture, read_mesh
+from gmds_core.calculus.texture_transfer import carry_uv
 from gmds_core.errors import GMDSError
-from gmds_core.partial import rim_band
-from gmds_core.texture_transfer import carry_uv
+from gmds_core.solver.partial import rim_band
 
 from ..conftest import DATA, needs_data
 

@@ -1,4 +1,4 @@
-"""Tests of gmds_core.mesh_io: a corpus of small broken files, round trips and the real data."""
+"""Tests of gmds_core.io.mesh_io: a corpus of small broken files, round trips and the real data."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 
 from gmds_core import mesh_io
 from gmds_core.errors import MeshError, MeshWarning
+from gmds_core.io.mesh_io import check_mesh, mesh_summary, read_mesh, write_mesh
 from gmds_core.mesh import TriMesh
-from gmds_core.mesh_io import check_mesh, mesh_summary, read_mesh, write_mesh
 
 # Any MeshWarning that a test does not expect with pytest.warns fails that test.
 pytestmark = pytest.mark.filterwarnings("error::gmds_core.errors.MeshWarning")

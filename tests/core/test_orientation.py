@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from gmds_core import GeodesicOracle, SurfacePoints
+from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.mesh import TriMesh
-from gmds_core.orientation import orientation_agreement
-from gmds_core.sampling import farthest_point_sampling
+from gmds_core.solver.orientation import orientation_agreement
 
 
 def test_identity_keeps_and_mirror_reverses_orientation(sphere):

@@ -7,14 +7,14 @@ import pytest
 from scipy.spatial import cKDTree
 
 from gmds_core import GeodesicOracle, match, read_mesh
-from gmds_core.correspondence import load_correspondence
-from gmds_core.evaluation import geodesic_errors
-from gmds_core.geodesics import GeodesicOracle as Oracle
+from gmds_core.geodesics.oracle import GeodesicOracle as Oracle
+from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.mesh import TriMesh
-from gmds_core.orientation import orientation_agreement
-from gmds_core.quality import DOUBTFUL_ORIENTATION, assess_match
-from gmds_core.sampling import farthest_point_sampling
 from gmds_core.shapes import humanoid
+from gmds_core.solver.correspondence import load_correspondence
+from gmds_core.solver.evaluation import geodesic_errors
+from gmds_core.solver.orientation import orientation_agreement
+from gmds_core.solver.quality import DOUBTFUL_ORIENTATION, assess_match
 from gmds_core.surface_points import SurfacePoints
 
 from ..conftest import DATA, needs_data

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from gmds_core import GeodesicOracle, match, read_mesh, refine
-from gmds_core.commute_time import laplacian_eigenpairs
-from gmds_core.evaluation import geodesic_errors
 from gmds_core.mesh import TriMesh
-from gmds_core.refine import (
+from gmds_core.shapes import humanoid
+from gmds_core.solver.evaluation import geodesic_errors
+from gmds_core.spectral.laplacian import laplacian_eigenpairs
+from gmds_core.spectral.refine import (
     SPECTRUM_WINDOW,
     RefineOptions,
     _clamped_triangle_coordinates,
@@ -23,7 +24,6 @@ from gmds_core.refine import (
     seen_modes,
     spectral_bases,
 )
-from gmds_core.shapes import humanoid
 from gmds_core.surface_points import SurfacePoints
 
 from ..conftest import DATA, needs_data

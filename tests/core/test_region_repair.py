@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from gmds_core import GeodesicOracle, evaluate_map, read_mesh
-from gmds_core.commute_time import commute_time_embedding
-from gmds_core.embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
-from gmds_core.gmds import GMDSOptions
-from gmds_core.objective import EmbeddingObjective
-from gmds_core.optimize import minimize
-from gmds_core.region_repair import outlying_regions, region_labels, repair_regions
-from gmds_core.sampling import farthest_point_sampling
+from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.shapes import humanoid
+from gmds_core.solver.embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
+from gmds_core.solver.gmds import GMDSOptions
+from gmds_core.solver.objective import EmbeddingObjective
+from gmds_core.solver.optimize import minimize
+from gmds_core.solver.region_repair import outlying_regions, region_labels, repair_regions
+from gmds_core.spectral.laplacian import commute_time_embedding
 from gmds_core.surface_points import SurfacePoints
 
 from ..conftest import DATA, needs_data, sumner_match

@@ -7,7 +7,6 @@ import pytest
 import trimesh
 from scipy.spatial import cKDTree
 
-from gmds_core.demo import ensure_demo_pair, write_demo_pair
 from gmds_core.mesh import TriMesh
 from gmds_core.shapes import (
     cylinder_geodesic,
@@ -18,6 +17,7 @@ from gmds_core.shapes import (
     sphere_geodesic,
     torus,
 )
+from gmds_core.shapes.demo_pair import ensure_demo_pair, write_demo_pair
 
 
 def signed_volume(mesh: TriMesh) -> float:

@@ -7,10 +7,10 @@ import pytest
 from scipy.spatial import cKDTree
 
 from gmds_core import GeodesicOracle, evaluate_map
-from gmds_core.commute_time import commute_time_embedding
-from gmds_core.sampling import farthest_point_sampling
+from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.shapes import humanoid
-from gmds_core.spectral_alignment import spectral_realignment
+from gmds_core.spectral.alignment import spectral_realignment
+from gmds_core.spectral.laplacian import commute_time_embedding
 from gmds_core.surface_points import SurfacePoints
 
 from ..conftest import needs_data, sumner_match

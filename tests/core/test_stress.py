@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gmds_core.geodesics import GeodesicOracle
-from gmds_core.objective import EmbeddingObjective
+from gmds_core.geodesics.oracle import GeodesicOracle
 from gmds_core.shapes import sphere_geodesic
-from gmds_core.stress import stress_and_derivative
+from gmds_core.solver.objective import EmbeddingObjective
+from gmds_core.solver.stress import stress_and_derivative
 from gmds_core.surface_points import SurfacePoints
 from gmds_core.surface_walk import walk
 

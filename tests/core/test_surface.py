@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gmds_core.distance_interpolation import pair_distances, vertex_point_distances
-from gmds_core.geodesics import GeodesicOracle
+from gmds_core.geodesics.interpolation import pair_distances, vertex_point_distances
+from gmds_core.geodesics.oracle import GeodesicOracle
 from gmds_core.shapes import sphere_geodesic
 from gmds_core.surface_points import SurfacePoints
 from gmds_core.surface_walk import feasible_directions, walk

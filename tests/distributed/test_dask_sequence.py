@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from gmds_core import GMDSOptions
-from gmds_core.cli import main
-from gmds_core.distributed_sequence import SequenceSettings, frame_jobs, run_sequence
-from gmds_core.geodesic_cache import cache_path, load_oracle
+from gmds_core.cli.main import main
+from gmds_core.geodesics.cache import cache_path, load_oracle
+from gmds_core.sequence.distributed import SequenceSettings, frame_jobs, run_sequence
 
 from .conftest import write_scene
 
@@ -65,7 +65,7 @@ def test_dask_results_equal_the_serial_run(runs):
 
 def test_geodesic_rows_are_cached_by_content(runs, scene):
     root, reference, frames = scene
-    from gmds_core.mesh_io import read_mesh
+    from gmds_core.io.mesh_io import read_mesh
 
     frame = read_mesh(frames[0])
     assert cache_path(frame, "fmm", root / "cache").is_file()
@@ -123,7 +123,7 @@ def test_bad_options_give_one_line_errors(scene, tmp_path, capsys, extra, messag
 def test_iter_sequence_ticks_while_waiting_and_close_cancels_its_tasks(scene, client, tmp_path):
     import time
 
-    from gmds_core.distributed_sequence import iter_sequence
+    from gmds_core.sequence.distributed import iter_sequence
 
     _, reference, frames = scene
     out = tmp_path / "closed"
@@ -147,7 +147,7 @@ def test_iter_sequence_ticks_while_waiting_and_close_cancels_its_tasks(scene, cl
 
 def test_a_done_frame_reads_back_as_it_was_painted_with_a_mask_and_colours(tmp_path):
     from gmds_core import GMDSError, TriMesh, projection_uv, propagate_texture, read_mesh, write_mesh
-    from gmds_core.distributed_sequence import read_painted_frame
+    from gmds_core.sequence.distributed import read_painted_frame
     from gmds_core.shapes import humanoid
 
     mesh = humanoid(0.0, resolution=1)

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from gmds_core import read_mesh
-from gmds_core.cli import main
+from gmds_core.cli.main import main
 from gmds_core.shapes import humanoid
 
 from .conftest import write_scene
@@ -39,7 +39,7 @@ def scene(tmp_path_factory):
 
 
 def command(root: Path, out: Path) -> list[str]:
-    return [sys.executable, "-m", "gmds_core.cli", "sequence", str(root / "reference.obj"),
+    return [sys.executable, "-m", "gmds_core.cli.main", "sequence", str(root / "reference.obj"),
             str(root / "frames"), "-o", str(out), "--workers", "2", *ARGS]
 
 

@@ -7,8 +7,8 @@ import pytest
 from PIL import Image
 
 from gmds_core import read_mesh
-from gmds_core.blending import blend_pair
-from gmds_core.ensemble import corresponding_positions
+from gmds_core.calculus.blending import blend_pair
+from gmds_core.calculus.ensemble import corresponding_positions
 
 from .conftest import non_background_share, run_and_wait
 

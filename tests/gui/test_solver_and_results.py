@@ -11,7 +11,7 @@ from PySide6.QtCore import QPoint
 
 from app.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 from gmds_core import GMDSOptions
-from gmds_core.gmds import SEED_SLACK
+from gmds_core.solver.gmds import SEED_SLACK
 
 from .conftest import colour_share, frontal_vertex, non_background_share, run_and_wait
 
@@ -186,7 +186,7 @@ def test_switch_checkboxes_set_the_options(window, box, fields):
 
 
 def test_progress_log_keeps_one_line_per_message(window):
-    from gmds_core.gmds import IterationReport
+    from gmds_core.solver.gmds import IterationReport
 
     progress = window.progress
     progress.start(100, "solve")

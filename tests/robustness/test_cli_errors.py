@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gmds_core.cli import main
-from gmds_core.mesh_io import write_mesh
+from gmds_core.cli.main import main
+from gmds_core.io.mesh_io import write_mesh
 
 
 @pytest.fixture(scope="module")

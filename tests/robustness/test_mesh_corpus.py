@@ -14,8 +14,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from gmds_core.errors import MeshError, MeshWarning
+from gmds_core.io.mesh_io import check_mesh, read_mesh, write_mesh
 from gmds_core.mesh import TriMesh
-from gmds_core.mesh_io import check_mesh, read_mesh, write_mesh
 from gmds_core.shapes import icosphere
 
 from ..conftest import DATA, needs_data

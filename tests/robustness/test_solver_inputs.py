@@ -8,11 +8,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gmds_core import GeodesicOracle, GMDSError, GMDSProblem, evaluate_map, match
-from gmds_core import evaluation, geodesics
+from gmds_core import GeodesicOracle, GMDSError, GMDSProblem, evaluate_map, evaluation, geodesics, match
 from gmds_core.errors import MeshWarning
+from gmds_core.io.mesh_io import read_mesh
 from gmds_core.mesh import TriMesh
-from gmds_core.mesh_io import read_mesh
 from gmds_core.shapes import icosphere
 
 from .conftest import TINY, obj_text, write

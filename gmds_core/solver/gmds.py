@@ -1,0 +1,524 @@
+"""Generalized MDS: embed a farthest-point sample of the source into the target surface.
+
+``iter_match`` is the solver as a generator (each yield a progress report and a cancel
+point, the return value the :class:`Correspondence`); ``match`` runs it to the end.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Generator
+from dataclasses import replace
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from ..errors import GMDSError
+from ..generators import drain, relay
+from ..geodesics.interpolation import vertex_point_distances
+from ..geodesics.oracle import GeodesicOracle
+from ..geodesics.sampling import farthest_point_sampling, level_sizes
+from ..mesh import TriMesh
+from ..spectral.alignment import spectral_realignment
+from ..spectral.laplacian import commute_time_embedding, prefetch_eigenpairs
+from ..spectral.refine import RefineOptions, iter_refine
+from ..spectral.signatures import SIGNATURE_MODES
+from ..surface_points import SurfacePoints
+from ..typed import BoolArray, IndexArray
+from .correspondence import Correspondence, LevelRecord
+from .dense_map import dense_map
+from .embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
+from .initialization import coarse_assignments, distance_quantiles, interpolate_points
+from .objective import EmbeddingObjective
+from .optimize import minimize
+from .options import GMDSOptions
+from .orientation import orientation_agreement
+from .partial import boundary_weights, consistency_weights, crop
+from .problem import GMDSProblem, IterationReport
+from .quality import DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
+from .region_repair import repair_regions
+from .second_start import better_map, iter_signature_map, preference_keys, score_map
+from .signature_check import SignatureCheck
+
+__all__ = ["GMDSOptions", "GMDSProblem", "IterationReport", "iter_match", "match"]
+
+def _reusable(oracle: GeodesicOracle | None, mesh: TriMesh, method: str) -> GeodesicOracle:
+    if oracle is not None and oracle.mesh is mesh and oracle.method == method:
+        return oracle
+    return GeodesicOracle(mesh, method)
+
+
+def _source_setup(problem: GMDSProblem, options: GMDSOptions, rng, full: GeodesicOracle):
+    """Samples on the (cropped) source, their distances and the pair weights.
+
+    The samples are those of the automatic match, seeds or not: seeds choose between starts.
+    """
+    n = options.n_samples
+    source = problem.source
+    if problem.source_mask is None:
+        if n > source.n_vertices:
+            raise GMDSError(f"{n} samples asked but {source.name} has only {source.n_vertices} vertices")
+        samples = farthest_point_sampling(full, n, rng=rng)
+        return full, samples, full.pairwise(samples), np.ones((n, n))
+    cropped, ids = crop(source, problem.source_mask)
+    if n > cropped.n_vertices:
+        raise GMDSError(f"{n} samples asked but only {cropped.n_vertices} source vertices are outside the mask")
+    local = GeodesicOracle(cropped, options.geodesics)
+    to_local = -np.ones(source.n_vertices, dtype=np.int64)
+    to_local[ids] = np.arange(len(ids))
+    if problem.seed_source is not None and np.any(to_local[problem.seed_source] < 0):
+        raise GMDSError("a seed lies on a piece the mask cuts off: move it to the main part")
+    local_samples = farthest_point_sampling(local, n, rng=rng)
+    samples = ids[local_samples]
+    d_cropped = local.pairwise(local_samples)
+    if options.mask_criterion == "full":
+        d_full = full.pairwise(samples)
+        tol = 0.03 * d_full + 2.0 * source.mean_edge_length
+        weights = consistency_weights(d_full, d_cropped, tol)
+    else:
+        touching = np.unique(source.faces[problem.source_mask[source.faces].any(axis=1)])
+        rim = to_local[touching]
+        weights = boundary_weights(local, local_samples, rim[rim >= 0])
+    return full, samples, d_cropped, weights
+
+
+def iter_match(
+    problem: GMDSProblem,
+    options: GMDSOptions | None = None,
+    *,
+    source_oracle: GeodesicOracle | None = None,
+    target_oracle: GeodesicOracle | None = None,
+) -> Generator[IterationReport, None, Correspondence]:
+    """Run GMDS, yielding a report after every iteration.
+
+    Parameters
+    ----------
+    problem : GMDSProblem
+    options : GMDSOptions, optional
+    source_oracle, target_oracle : GeodesicOracle, optional
+        Reuse cached rows between runs on the same meshes (ignored when built for
+        another mesh or geodesic method).
+
+    Yields
+    ------
+    IterationReport
+        Progress; stopping the iteration (``close()``) cancels the match.
+
+    Returns
+    -------
+    Correspondence
+
+    Notes
+    -----
+    While the solver runs, BLAS keeps one thread: the fast marching has its own two, and
+    OpenBLAS threads spinning after each small matrix product slowed it by 1.5 s of a
+    12 s horse match on two cores (the Laplacian eigen-solve, one large
+    computation before any fast marching, takes every core).
+    """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return (yield from _solve(problem, options or GMDSOptions(), source_oracle, target_oracle))
+
+
+def _solve(problem, options, source_oracle, target_oracle):
+    """The body of :func:`iter_match`."""
+    rng = np.random.default_rng(options.seed)
+    target = problem.target
+    yield IterationReport("geodesics", message=f"preparing geodesics on {problem.source.name}")
+    source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
+    source_oracle, samples, d_raw, weights = _source_setup(problem, options, rng, source_oracle)
+    # source lengths in target units: a child matches an adult, millimetres match metres
+    size_ratio = np.sqrt(target.area / problem.source.area)
+    d_source = d_raw * size_ratio
+    yield IterationReport("sampling", n_points=len(samples), message=f"{len(samples)} source samples")
+    target_oracle = _reusable(target_oracle, target, options.geodesics)
+
+    seeded = problem.seed_source is not None
+    coarse = min(options.coarse_points, len(samples))
+    sizes = level_sizes(len(samples), options.levels, coarse)
+    if sizes[0] > coarse:  # levels=1: the start still fixes only the coarse points, then eq. (6) adds the rest
+        sizes = [coarse] + sizes
+    n_levels = len(sizes)
+    source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling, in source units
+    # one eigen-solve per mesh for all that use the Laplacian modes: smaller counts are its leading part
+    counts = [options.commute_modes + 1] if problem.source_mask is None and options.uses_commute_time else []
+    counts += [SIGNATURE_MODES] if options.signature_probe > 0 else []
+    counts += [RefineOptions().last_modes] if options.dense and options.refine else []
+    if counts:
+        yield IterationReport("geodesics", message="Laplacian modes of both meshes")
+        # the eigen-solver's orthogonalizations are large matrix products: every core helps
+        # (1.19 s -> 0.83 s for 150 modes of two faust_r meshes on two cores)
+        with threadpool_limits(limits=os.cpu_count() or 1, user_api="blas"):
+            for mesh in (problem.source, target):
+                prefetch_eigenpairs(mesh, counts)
+    commute = None
+    if problem.source_mask is None and options.uses_commute_time:
+        yield IterationReport("geodesics", message="commute-time distances of the samples")
+        source_coordinates = commute_time_embedding(problem.source, options.commute_modes)[samples]
+        target_coordinates = commute_time_embedding(target, options.commute_modes)
+        commute = (target_coordinates, embedding_distances(source_coordinates), source_coordinates)
+
+    def objective_weights(level, size):
+        """Pair weights of the geodesic stress at a level: mask weights times the locality ramp."""
+        d = d_source[:size, :size]
+        fraction = (level - 1) / max(n_levels - 1, 1)
+        w = weights[:size, :size]
+        if options.locality > 0 and fraction > 0:
+            w = w * (np.maximum(d, 1e-12) / d[d > 0].mean()) ** -(options.locality * fraction)
+        return w
+
+    def level_objective(level, start_points, size):
+        """The geodesic stress of the level, with the commute-time stress added when asked."""
+        fraction = (level - 1) / max(n_levels - 1, 1)
+        geodesic = EmbeddingObjective(target_oracle, d_source[:size, :size], objective_weights(level, size), options.p)
+        mu = options.commute_weight_at(fraction)
+        if commute is None or mu <= 0:
+            return geodesic, geodesic
+        coordinates, d_commute, _ = commute
+        dc = d_commute[:size, :size]
+        # weights (d / mean d)^-1: relative residuals, so short pairs count as much as long ones
+        embedding = EmbeddingStress(target_oracle, coordinates, dc, (np.maximum(dc, 1e-12) / dc[dc > 0].mean()) ** -1)
+        start = start_points.off_corners()  # where the optimizer starts
+        g0 = geodesic(start, gradient=False).value
+        e0 = embedding(start, gradient=False).value
+        scale = mu * g0 / e0 if e0 > 0 else mu
+        return CombinedObjective(geodesic, embedding, scale), geodesic
+
+    def descend(objective, start_points, level, size, label, message=lambda: ""):
+        """:func:`minimize` with each step reported; returns (points, iterations, last step)."""
+        steps = minimize(
+            objective,
+            start_points,
+            method=options.optimizer,
+            max_iterations=options.max_iterations,
+            tolerance=options.tolerance,
+            gamma=options.gamma,
+            beta=options.beta,
+        )
+        last = [None]
+
+        def reported(step):
+            last[0] = step
+            return IterationReport(label, level, n_levels, step.iteration, step.value, step.distortion,
+                                   step.step, size, samples[:size], step.points, message())
+
+        points = yield from relay(steps, reported)
+        return points, 0 if last[0] is None else last[0].iteration, last[0]
+
+    def optimize_level(level, start_points, size, label):
+        objective, geodesic = level_objective(level, start_points, size)
+        points, iterations, last = yield from descend(objective, start_points, level, size, label)
+        # the record keeps the paper's stress (eq. 7), without the commute-time term
+        final = geodesic(points, gradient=False) if last is None or objective is not geodesic else last
+        return LevelRecord(samples[:size], start_points, points, final.value, final.distortion, iterations)
+
+    def extend(record: LevelRecord, size: int) -> SurfacePoints:
+        n_old = len(record.source_vertices)
+        new = interpolate_points(
+            target_oracle,
+            record.final,
+            d_source[n_old:size, :n_old],
+            neighbours=options.neighbours,
+        )
+        return record.final.concat(new)
+
+    def repair_level_regions(level: int, record: LevelRecord, objective, geodesic):
+        """:func:`~gmds_core.solver.region_repair.repair_regions` on a level; the record, updated."""
+        size = len(record.source_vertices)
+        message = [""]
+
+        def announce(region, start, of):
+            message[0] = f"re-seating the region of coarse sample {region + 1}: start {start} of {of}"
+
+        def trial_run(objective, start):
+            points, _, _ = yield from descend(objective, start, level, size, "repair", lambda: message[0])
+            return points
+
+        outcome = yield from repair_regions(
+            objective, record.final, d_source[:size, :size], objective_weights(level, size), coarse,
+            candidates, trial_run, ratio=options.repair_ratio, starts=options.repair_starts,
+            neighbours=options.neighbours, on_start=announce,
+        )
+        yield IterationReport("repair", level, n_levels, n_points=size, message=outcome.summary())
+        return replaced(record, outcome.points, geodesic) if outcome.reseated else record
+
+    def realign_level(level: int, record: LevelRecord, objective, geodesic):
+        """:func:`~gmds_core.spectral.alignment.spectral_realignment` on a level; the record, updated."""
+        size = len(record.source_vertices)
+        target_coordinates, _, source_coordinates = commute
+        vertices = spectral_realignment(source_coordinates[:size], target_coordinates, target, record.final)
+        start = SurfacePoints.from_vertices(target, vertices)
+        trial, _, _ = yield from descend(objective, start, level, size, "repair", lambda: "spectral re-alignment")
+        kept = objective(trial, gradient=False).value < objective(record.final, gradient=False).value
+        yield IterationReport("repair", level, n_levels, n_points=size,
+                              message="spectral re-alignment " + ("kept: lower stress" if kept else "dropped: higher stress"))
+        return replaced(record, trial, geodesic) if kept else record
+
+    def replaced(record: LevelRecord, points: SurfacePoints, geodesic) -> LevelRecord:
+        """The level's record with other final points (and their geodesic stress)."""
+        final = geodesic(points, gradient=False)
+        return LevelRecord(record.source_vertices, record.initial, points, final.value, final.distortion,
+                           record.iterations)
+
+    def seed_offset(images: SurfacePoints) -> float:
+        """Mean distance of the seeds' images from their targets, over the square root of the target's area."""
+        apart = vertex_point_distances(target_oracle, images, problem.seed_target)
+        return float(np.mean(np.diag(apart)) / np.sqrt(target.area))
+
+    def refining(steps, what: str, stage: str = "refine", level: int = n_levels):
+        """Refinement steps as reports; returns the refined map."""
+        return (yield from relay(steps, lambda step: IterationReport(
+            stage, level, n_levels, step.modes, n_points=problem.source.n_vertices,
+            message=f"{what}: {step.modes} of {step.last_modes} modes, {step.changed} vertices moved")))
+
+    def second_start(dense: SurfacePoints, final: LevelRecord, orientation: float, other: SurfacePoints):
+        """The signatures' map against GMDS's (:mod:`~gmds_core.solver.second_start`); the kept map, record, orientation."""
+        def score(m: SurfacePoints):
+            return score_map(check, d_source, weights, target_oracle, samples, m,
+                             seed_offset(m.subset(problem.seed_source)) if seeded else 0.0)
+
+        scores = [score(dense), score(other)]
+        kept = better_map(scores, SEED_SLACK)
+        yield IterationReport("refine", n_levels, n_levels, message=(
+            f"kept the {('GMDS', 'signatures')[kept]} map (signature gap x distortion "
+            f"{scores[0].gap * scores[0].distortion:.4f} against {scores[1].gap * scores[1].distortion:.4f}, "
+            f"orientation {scores[0].orientation:+.2f} against {scores[1].orientation:+.2f})"))
+        if kept == 0:
+            return dense, final, orientation
+        # the signatures' map has the layout GMDS missed, not always GMDS's fit: a hand can sit on
+        # the other hand (faust_r 065 -> 068: 0.047). The last level's descent and region repair
+        # from its samples, then the map of every vertex again, kept if it scores better (0.012)
+        n = len(samples)
+        objective, geodesic = level_objective(n_levels, other.subset(samples), n)
+        polished = yield from optimize_level(n_levels, other.subset(samples), n, "repair")
+        polished = yield from repair_level_regions(n_levels, polished, objective, geodesic)
+        polished_dense = dense_map(source_rows * size_ratio, target_oracle, polished.final,
+                                   neighbours=options.neighbours)
+        polished_dense = yield from refining(iter_refine(problem.source, target, polished_dense),
+                                             "refining the polished signatures' map")
+        polished_score = score(polished_dense)
+        if better_map([scores[1], polished_score], SEED_SLACK) == 1:
+            yield IterationReport("refine", n_levels, n_levels, message=(
+                "kept the signatures' map polished by GMDS (signature gap x distortion "
+                f"{polished_score.gap * polished_score.distortion:.4f})"))
+            other, final = polished_dense, polished
+        else:
+            final = replaced(final, other.subset(samples), geodesic)
+        return other, final, orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
+
+    # -- coarsest level: the best of several hypotheses (automatic ones, and one from the seeds)
+    candidates = farthest_point_sampling(target_oracle, min(options.target_candidates, target.n_vertices), rng=rng)
+    starts = list(
+        _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
+                          weights[:coarse, :coarse], options)
+    )
+    check = signature_map = None
+    if options.signature_probe > 0 and min(problem.source.n_vertices, target.n_vertices) > SignatureCheck.MIN_VERTICES:
+        yield IterationReport("initialization", 1, n_levels, message="wave kernel signatures of both meshes")
+        # probed where the map is asked for: outside the mask
+        kept = np.flatnonzero(~problem.source_mask) if problem.source_mask is not None \
+            else np.arange(problem.source.n_vertices)
+        check = SignatureCheck(problem.source, target,
+                               rng.choice(kept, min(options.signature_probe, len(kept)), replace=False))
+    rival = options.dense and options.refine and problem.source_mask is None
+    if check is not None and options.second_start and (rival or problem.source_mask is not None):
+        # the signatures' own map (:mod:`~gmds_core.solver.second_start`): without a mask, the rival of
+        # the finished map; with one (where it cannot be a rival: it would pull the masked
+        # vertices), one more coarse start. As a start on faust_r it displaced right GMDS
+        # hypotheses (006 -> 032: 0.026 -> 0.168; 40 pairs: mean 0.0206 -> 0.0228); on the faces
+        # with a 1.5 cm lip band it was the only right start (0.19 -> 0.008)
+        yield IterationReport("initialization", 1, n_levels, message="a map from the signatures alone")
+        signature_map = yield from refining(iter_signature_map(problem.source, target), "the signatures' map",
+                                            "initialization", 1)
+        if problem.source_mask is not None:
+            starts.append(signature_map.subset(samples[:coarse]))
+    if seeded:
+        # one more start built from the seeds: eq. (6) places the coarse points against them
+        seed_rows = source_oracle.rows(problem.seed_source) * size_ratio  # (k, M_s)
+        starts.append(interpolate_points(target_oracle, SurfacePoints.from_vertices(target, problem.seed_target),
+                                         seed_rows[:, samples[:coarse]].T, neighbours=options.neighbours))
+    yield IterationReport("initialization", 1, n_levels, n_points=coarse,
+                          message=f"{len(starts)} coarse hypotheses" + (" (the last from the seeds)" if seeded else ""))
+    trials, offsets, agreements, scores = [], [], [], []
+    probe_levels = min(options.probe_levels, n_levels)
+    for start in starts:
+        trial = [(yield from optimize_level(1, start, sizes[0], "initialization"))]
+        for level in range(2, probe_levels + 1):
+            size = sizes[level - 1]
+            trial.append((yield from optimize_level(level, extend(trial[-1], size), size, "initialization")))
+        last = trial[-1]
+        n = len(last.source_vertices)
+        if check is None:
+            agreement, score = orientation_agreement(
+                problem.source, last.source_vertices, source_rows[:n], target_oracle, last.final,
+            ), last.distortion
+        else:
+            score, agreement = check.gap(source_rows[:n] * size_ratio, target_oracle, last.final)
+        offsets.append(seed_offset(dense_map(source_rows[:n, problem.seed_source] * size_ratio, target_oracle,
+                                             last.final)) if seeded else 0.0)
+        trials.append(trial)
+        agreements.append(agreement)
+        scores.append(score)
+    # the seeds first: hypotheses that put them where the user said, give or take a click's
+    # slack; among those an automatic one before the seeds' own start (exact seeds then give
+    # the automatic map whenever it agrees with them); then the orientation, then the score
+    keys = preference_keys(offsets, agreements, scores, SEED_SLACK, prefer_orientation=options.prefer_orientation,
+                           held_back=[seeded and index == len(starts) - 1 for index in range(len(starts))])
+    ranked = list(zip(keys, trials))
+    ranked.sort(key=lambda item: item[0])
+    ranked = [item for item in ranked if not item[0][0]]  # retries only among maps that keep the seeds
+    records = list(ranked[0][1])
+    # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis
+    repair_at = _first_level(sizes, options.repair_points if options.repair_ratio > 0 else 0)
+    realign_at = _first_level(sizes, options.realign_points if commute is not None else 0)
+    repair_at, realign_at = (None if at is None else max(at, len(records))
+                             for at in (repair_at, realign_at))
+
+    def escape(level: int, record: LevelRecord):
+        if level not in (repair_at, realign_at):
+            return record
+        # the level's own objective: built as optimize_level built it (same start, same scale)
+        objective, geodesic = level_objective(level, record.initial, len(record.source_vertices))
+        if level == repair_at:
+            record = yield from repair_level_regions(level, record, objective, geodesic)
+        if level == realign_at:
+            record = yield from realign_level(level, record, objective, geodesic)
+        return record
+
+    def finish(records: list[LevelRecord]):
+        """The levels after the probed ones; returns the records and the final orientation agreement."""
+        records[-1] = yield from escape(len(records), records[-1])
+        for level in range(len(records) + 1, n_levels + 1):
+            size = sizes[level - 1]
+            records.append((yield from optimize_level(level, extend(records[-1], size), size, "optimize")))
+            records[-1] = yield from escape(level, records[-1])
+        agreement = orientation_agreement(problem.source, samples, source_rows, target_oracle, records[-1].final)
+        return records, agreement
+
+    records, orientation = yield from finish(records)
+    # mirrored in whole or in part at the end although the hypothesis kept the orientation at 20
+    # points: the next hypotheses are finished too, and the one keeping the orientation best is kept
+    for rank, other in ranked[1 : 1 + options.retries] if options.prefer_orientation else ():
+        if orientation >= DOUBTFUL_ORIENTATION:
+            break
+        yield IterationReport("repair", len(other), n_levels, n_points=len(other[-1].source_vertices),
+                              message=f"the map turns the surface over (orientation agreement {orientation:+.2f}): "
+                                      "finishing the next hypothesis")
+        retried, agreement = yield from finish(list(other))
+        if agreement > orientation:
+            records, orientation = retried, agreement
+    final = records[-1]
+    dense = None
+    if options.dense:
+        yield IterationReport("dense", n_levels, n_levels, message="mapping every source vertex")
+        dense = dense_map(source_rows * size_ratio, target_oracle, final.final, neighbours=options.neighbours)
+        if options.refine:
+            unrefined = dense
+            dense = yield from refining(iter_refine(problem.source, target, dense, source_mask=problem.source_mask),
+                                        "refining the dense map")
+            if problem.source_mask is not None and check is not None:
+                # a mask shortens the basis (refine.seen_modes), and a short basis can be coarser than
+                # eq. (6) (mouthPucker, 1.5 cm band: 0.0007 unrefined, 0.0052 refined over fewer modes)
+                scores = [score_map(check, d_source, weights, target_oracle, samples, m) for m in (unrefined, dense)]
+                if better_map(scores, SEED_SLACK) == 0:
+                    dense = unrefined
+                yield IterationReport("refine", n_levels, n_levels, message="kept the {} map (signature gap x "
+                                      "distortion {:.4f} against {:.4f} refined)".format(
+                                          "unrefined" if dense is unrefined else "refined",
+                                          scores[0].gap * scores[0].distortion, scores[1].gap * scores[1].distortion))
+        if rival and signature_map is not None:
+            dense, final, orientation = yield from second_start(dense, final, orientation, signature_map)
+            records[-1] = final
+    kept_seeds = 0.0
+    if seeded:
+        seed_images = dense.subset(problem.seed_source) if dense is not None else dense_map(
+            source_rows[:, problem.seed_source] * size_ratio, target_oracle, final.final)
+        kept_seeds = seed_offset(seed_images)
+    return Correspondence(
+        source_vertices=samples,
+        target_points=final.final,
+        stress=final.stress,
+        distortion=final.distortion,
+        weights=weights,
+        levels=tuple(records),
+        dense=dense,
+        quality=assess_match(d_source, weights, target_oracle, final.final, orientation, kept_seeds),
+    )
+
+
+def _first_level(sizes: list[int], points: int) -> int | None:
+    """The first level (1-based, after the coarsest) with at least ``points`` points; None for 0 or none."""
+    if points <= 0:
+        return None
+    return next((level for level, size in enumerate(sizes, 1) if level > 1 and size >= points), None)
+
+
+def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_coarse, w_coarse, options):
+    """Coarse target positions from a descriptor-guided search over target extremities (``candidates``)."""
+    source, target = source_oracle.mesh, target_oracle.mesh
+    d_candidates = target_oracle.pairwise(candidates)
+    scale_s, scale_t = np.sqrt(source.area), np.sqrt(target.area)
+    desc_s = distance_quantiles(source_oracle.rows(coarse_ids), source.vertex_areas, scale_s)
+    desc_t = distance_quantiles(target_oracle.rows(candidates), target.vertex_areas, scale_t)
+    k = len(coarse_ids)
+    # squared descriptor gap, in the same squared-length units as the pair residuals
+    descriptor_cost = k * scale_s**2 * np.mean((desc_s[:, None, :] - desc_t[None, :, :]) ** 2, axis=2)
+    assignments, _ = coarse_assignments(
+        d_coarse, d_candidates * (scale_s / scale_t), descriptor_cost,
+        source_weights=w_coarse, keep=max(4 * options.hypotheses, 8),
+    )
+    # the coarse points' best self-map other than the identity (on a body: left and right swapped);
+    # each hypothesis comes with its image under it, so both turning senses are always tried
+    # (on faust_r 054 -> 056 all 16 hypotheses of the search were mirror images)
+    self_maps, _ = coarse_assignments(
+        d_coarse, d_coarse, k * scale_s**2 * np.mean((desc_s[:, None, :] - desc_s[None, :, :]) ** 2, axis=2),
+        source_weights=w_coarse, keep=2,
+    )
+    swap = next((a for a in self_maps if np.any(a != np.arange(k))), None)
+    chosen: list[np.ndarray] = []
+
+    def add(verts) -> None:
+        if len(chosen) < options.hypotheses and not any(np.sum(c != verts) < 2 for c in chosen):
+            chosen.append(verts)  # one differing in one point only is left out: the optimization sorts it out
+
+    for a in assignments:
+        add(candidates[a])
+        if swap is not None:
+            add(candidates[a][swap])
+        if len(chosen) == options.hypotheses:
+            break
+    for verts in chosen:
+        yield SurfacePoints.from_vertices(target, verts)
+
+
+def match(
+    source: TriMesh,
+    target: TriMesh,
+    options: GMDSOptions | None = None,
+    *,
+    source_mask: BoolArray | None = None,
+    seeds: tuple[IndexArray, IndexArray] | None = None,
+    **option_overrides,
+) -> Correspondence:
+    """Find the minimum-distortion correspondence from ``source`` into ``target``.
+
+    Parameters
+    ----------
+    source, target : TriMesh
+    options : GMDSOptions, optional
+    source_mask : (M_s,) bool, optional
+        Removed source region (Section 4).
+    seeds : (source_ids, target_ids), optional
+    **option_overrides
+        Fields of :class:`GMDSOptions`, e.g. ``n_samples=100``.
+
+    Returns
+    -------
+    Correspondence
+
+    Examples
+    --------
+    >>> corr = match(read_mesh("a.off"), read_mesh("b.off"), n_samples=100)  # doctest: +SKIP
+    """
+    options = replace(options or GMDSOptions(), **option_overrides)
+    seed_s, seed_t = seeds if seeds is not None else (None, None)
+    return drain(iter_match(GMDSProblem(source, target, source_mask, seed_s, seed_t), options))

@@ -1,0 +1,145 @@
+"""Where the points start: the automatic coarse search and eq. (6) for new points."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geodesics.interpolation import vertex_point_distances
+from ..geodesics.oracle import GeodesicOracle
+from ..surface_points import SurfacePoints
+from ..typed import FloatArray, IndexArray
+
+__all__ = ["coarse_assignments", "distance_quantiles", "interpolate_points"]
+
+QUANTILES = np.linspace(0.05, 0.95, 10)
+
+
+def distance_quantiles(rows: FloatArray, vertex_areas: FloatArray, scale: float) -> FloatArray:
+    """Isometry-invariant descriptor: quantiles of the area-weighted geodesic distance distribution.
+
+    Parameters
+    ----------
+    rows : (k, M) float
+        Distances from k points to all vertices.
+    vertex_areas : (M,) float
+    scale : float
+        Length that makes the descriptor unitless (square root of the area).
+
+    Returns
+    -------
+    (k, len(QUANTILES)) float
+    """
+    order = np.argsort(rows, axis=1)
+    cdf = np.cumsum(vertex_areas[order], axis=1)
+    cdf /= cdf[:, -1:]
+    out = np.empty((len(rows), len(QUANTILES)))
+    for i in range(len(rows)):
+        pos = np.searchsorted(cdf[i], QUANTILES)
+        out[i] = rows[i, order[i, np.minimum(pos, rows.shape[1] - 1)]]
+    return out / scale
+
+
+def coarse_assignments(
+    source_distances: FloatArray,
+    candidate_distances: FloatArray,
+    descriptor_cost: FloatArray,
+    *,
+    candidates_per_point: int = 12,
+    beam: int = 4000,
+    keep: int = 8,
+    source_weights: FloatArray | None = None,
+) -> tuple[IndexArray, FloatArray]:
+    """Assignments of k source points to target candidates with the least distortion.
+
+    A beam search over the points in order: each partial assignment is extended
+    by the ``candidates_per_point`` candidates whose descriptors are closest,
+    scored by the squared distortion of all pairs so far, and the ``beam`` best
+    partial assignments survive. With the default sizes this is exhaustive for
+    the first three or four points and a very wide branch-and-bound afterwards.
+
+    Parameters
+    ----------
+    source_distances : (k, k) float
+        Geodesic distances between the source points.
+    candidate_distances : (m, m) float
+        Geodesic distances between the target candidates.
+    descriptor_cost : (k, m) float
+        Dissimilarity of each source point to each candidate (same units as
+        squared distance residuals after weighting).
+    candidates_per_point : int
+    beam : int
+    keep : int
+        How many complete assignments to return.
+    source_weights : (k, k) float, optional
+        Pair weights (zero drops a pair).
+
+    Returns
+    -------
+    assignments : (keep, k) int
+        Candidate index per source point, best first; all distinct within a row.
+    costs : (keep,) float
+    """
+    k, m = descriptor_cost.shape
+    w = np.ones((k, k)) if source_weights is None else source_weights
+    options = np.argsort(descriptor_cost, axis=1)[:, : min(candidates_per_point, m)]
+    partial = options[0][:, None]
+    cost = descriptor_cost[0, options[0]]
+    for i in range(1, k):
+        cand = options[i]
+        ext = np.repeat(partial, len(cand), axis=0)
+        new = np.tile(cand, len(partial))
+        c = np.repeat(cost, len(cand)) + descriptor_cost[i, new]
+        residual = source_distances[i, :i][None, :] - candidate_distances[new[:, None], ext]
+        c = c + np.sum(w[i, :i][None, :] * residual**2, axis=1)
+        distinct = np.all(ext != new[:, None], axis=1)
+        c = np.where(distinct, c, np.inf)
+        order = np.argsort(c)[:beam]
+        order = order[np.isfinite(c[order])]
+        partial = np.concatenate([ext[order], new[order, None]], axis=1)
+        cost = c[order]
+    return partial[:keep], cost[:keep]
+
+
+def interpolate_points(
+    target_oracle: GeodesicOracle,
+    embedded: SurfacePoints,
+    source_to_embedded: FloatArray,
+    *,
+    neighbours: int = 10,
+    candidate_vertices: IndexArray | None = None,
+    chunk: int = 64,
+) -> SurfacePoints:
+    """Eq. (6): start each new point where its distances to the embedded points fit best.
+
+    Parameters
+    ----------
+    target_oracle : GeodesicOracle
+    embedded : SurfacePoints
+        The n points already embedded on the target.
+    source_to_embedded : (k, n) float
+        Source geodesic distances from each new sample to the embedded samples.
+    neighbours : int
+        Size of the neighbourhood N(s_i): the nearest embedded samples on the source.
+    candidate_vertices : (c,) int, optional
+        Target vertices searched; all of them when omitted.
+    chunk : int
+        New points handled per vectorized block.
+
+    Returns
+    -------
+    SurfacePoints
+        k points, each on a target vertex.
+    """
+    d_q = vertex_point_distances(target_oracle, embedded, candidate_vertices)  # (n, c)
+    k, n = source_to_embedded.shape
+    nn = min(neighbours, n)
+    nbrs = np.argsort(source_to_embedded, axis=1)[:, :nn]
+    best = np.empty(k, dtype=np.int64)
+    for start in range(0, k, chunk):
+        sl = slice(start, start + chunk)
+        idx = nbrs[sl]
+        ds = np.take_along_axis(source_to_embedded[sl], idx, axis=1)  # (b, nn)
+        cost = np.sum((d_q[idx] - ds[:, :, None]) ** 2, axis=1)  # (b, c)
+        best[sl] = np.argmin(cost, axis=1)
+    vertices = best if candidate_vertices is None else np.asarray(candidate_vertices)[best]
+    return SurfacePoints.from_vertices(target_oracle.mesh, vertices)

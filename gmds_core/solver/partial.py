@@ -1,0 +1,127 @@
+"""Pair weights for partial embedding (Section 4): drop geodesics that a removed region makes inconsistent."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import GMDSError
+from ..geodesics.oracle import GeodesicOracle
+from ..mesh import TriMesh
+from ..typed import BoolArray, FloatArray, IndexArray
+
+__all__ = ["boundary_weights", "consistency_weights", "crop", "rim_band"]
+
+
+def crop(mesh: TriMesh, removed: BoolArray) -> tuple[TriMesh, IndexArray]:
+    """The surface S' left when the masked vertices (and their faces) are removed.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+    removed : (M,) bool
+        True for the vertices of the removed region (for example the lips).
+
+    Returns
+    -------
+    cropped : TriMesh
+        Largest connected piece of what is left.
+    original_ids : (M',) int
+        Index in ``mesh`` of each vertex of ``cropped``.
+    """
+    removed = np.asarray(removed, dtype=bool)
+    if removed.shape != (mesh.n_vertices,):
+        raise ValueError(
+            f"the mask has {removed.size} entries but {mesh.name} has {mesh.n_vertices} vertices"
+        )
+    sub, ids = mesh.submesh(~removed)
+    if sub.n_faces == 0:
+        raise ValueError("the mask leaves no triangle of the surface: paint a smaller region")
+    count, labels = sub.components
+    if count > 1:
+        largest = np.argmax(np.bincount(labels))
+        sub2, ids2 = sub.submesh(labels == largest)
+        return sub2, ids[ids2]
+    return sub, ids
+
+
+def consistency_weights(
+    full_distances: FloatArray, cropped_distances: FloatArray, tolerance: float
+) -> FloatArray:
+    """Weights that are zero for pairs whose geodesic on S' differs from that on S.
+
+    Parameters
+    ----------
+    full_distances : (N, N) float
+        ``d_S(s_i, s_j)`` on the whole surface.
+    cropped_distances : (N, N) float
+        ``d_S'(s_i, s_j)`` on the cropped surface.
+    tolerance : float
+        Largest difference still called consistent (numerical error of the solver).
+
+    Returns
+    -------
+    (N, N) float
+        Symmetric 0/1 weights with zero diagonal.
+    """
+    w = (np.abs(cropped_distances - full_distances) <= tolerance).astype(np.float64)
+    w = np.minimum(w, w.T)
+    np.fill_diagonal(w, 0.0)
+    return w
+
+
+def boundary_weights(
+    oracle: GeodesicOracle, samples: IndexArray, boundary: IndexArray
+) -> FloatArray:
+    """Weights that drop pairs whose geodesic may run along the boundary of S'.
+
+    The criterion of Section 4 when only S' is known: a pair is dropped when
+    ``d(s_i, boundary) + d(s_j, boundary) < d(s_i, s_j)``.
+
+    Parameters
+    ----------
+    oracle : GeodesicOracle
+        Distances on the cropped surface S'.
+    samples : (N,) int
+        Sample vertices on S'.
+    boundary : (B,) int
+        Vertices of the boundary that may cut geodesics (the rim of the removed region).
+
+    Returns
+    -------
+    (N, N) float
+    """
+    to_boundary = oracle.distance_to_set(boundary)[samples]
+    d = oracle.pairwise(samples)
+    w = (to_boundary[:, None] + to_boundary[None, :] >= d).astype(np.float64)
+    np.fill_diagonal(w, 0.0)
+    return w
+
+
+def rim_band(mesh: TriMesh, near: FloatArray, radius: float) -> BoolArray:
+    """A mask of the vertices within ``radius`` of the boundary loop nearest a point.
+
+    For a face scanned with an open mouth, the loop nearest the inner lips is the mouth's
+    rim and the band around it masks the lips (Section 4, Fig. 6).
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        With at least one boundary loop.
+    near : (3,) float
+        A point near the wanted loop (for example the mean of the inner-lip landmarks).
+    radius : float
+        Band half-width, in the mesh's units (Euclidean distance to the loop's vertices).
+
+    Returns
+    -------
+    (M,) bool
+    """
+    from scipy.spatial import cKDTree
+
+    verts, label = mesh.boundary_loops
+    if len(verts) == 0:
+        raise GMDSError(f"{mesh.name} is closed: it has no boundary loop to mask around")
+    nearest = np.argmin(np.linalg.norm(mesh.vertices[verts] - np.asarray(near, dtype=np.float64), axis=1))
+    loop = verts[label == label[nearest]]
+    distance, _ = cKDTree(mesh.vertices[loop]).query(mesh.vertices)
+    return distance <= radius

@@ -1,0 +1,427 @@
+"""Refinement of the dense map in the Laplacian eigenbases (spectral upsampling).
+
+GMDS fixes the layout with a few hundred samples; every other vertex comes from eq. (6)
+interpolation, snapped to a vertex. The map of every vertex is refined here in the manner of
+ZoomOut (Melzi et al. 2019): the current point map gives a functional map between the
+first k eigenfunctions of the two surfaces, the functional map gives a new point map (each
+source vertex to the target vertex nearest in the spectral coordinates), and k grows a few
+modes at a time, so the low frequencies, which GMDS already has right, anchor the high ones.
+The nearest vertex is searched by descent from the current image, which only moves locally:
+small steps of k keep each move short enough for it (see :class:`RefineOptions`).
+The last point map is made sub-vertex: each source vertex goes to the nearest point of the
+target's triangles around its vertex in the spectral coordinates.
+
+Masked source vertices (a painted lip region) take no part in the fit: the functional map is
+fitted on the other vertices only, and the masked ones keep the map they came with.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..generators import drain
+from ..mesh import TriMesh
+from ..surface_points import SurfacePoints, carry_values
+from ..typed import BoolArray, FloatArray
+from .laplacian import laplacian_eigenpairs
+
+__all__ = ["RefineOptions", "RefineReport", "iter_refine", "nearest_rows", "refine_map"]
+
+#: fewest fitted source (and target) vertices per eigenfunction of the basis
+MIN_VERTICES_PER_MODE = 5
+#: least share of its unit norm that every combination of the modes must keep on the fitted
+#: vertices for a masked map to be refined
+MIN_SEEN = 0.25
+#: modes over which the two unit-area spectra are compared (a running median), and the median of
+#: ``|log(lambda_k(source) / lambda_k(target))|`` above which the bases no longer correspond
+SPECTRUM_WINDOW = 30
+SPECTRUM_TOLERANCE = 0.06
+#: query-row pairs up to which :func:`nearest_rows` compares all of them (about 10k x 10k)
+BRUTE_FORCE_PAIRS = 10**8
+#: distances held at once by :func:`nearest_rows` (8 MB)
+BRUTE_FORCE_BLOCK = 10**6
+
+
+@dataclass(frozen=True)
+class RefineOptions:
+    """Settings of the spectral refinement.
+
+    Attributes
+    ----------
+    first_modes, last_modes, step : int
+        The basis grows from ``first_modes`` to ``last_modes`` eigenfunctions, ``step`` at a time
+        (at most one mode per :data:`MIN_VERTICES_PER_MODE` vertices). Measured from the unrefined
+        GMDS maps, mean direct error: 9 faust_r pairs (template points) 0.0183 with 120 modes in
+        steps of 5, 0.0178 in steps of 2, 0.0172 with 150 in steps of 3 (and 200 in steps of 2);
+        on 5 of them an exhaustive search at 120 / 5 gave what the descent gives at 120 / 2
+        (0.0171), four times slower. 9 sumner cat poses (every vertex) 0.0202 -> 0.0171, 3 horse
+        poses 0.0164 -> 0.0151 (120 / 5 against 150 / 3).
+    orthogonal : bool
+        Project each functional map on the orthogonal matrices (isometries keep the bases'
+        inner products). Off by default: on faust_r pairs the plain least-squares map of
+        ZoomOut ended lower (062 -> 066: 0.0144 against 0.0247).
+    sub_vertex : bool
+        Place the final images inside triangles instead of on vertices.
+    """
+
+    first_modes: int = 20
+    last_modes: int = 150
+    step: int = 3
+    orthogonal: bool = False
+    sub_vertex: bool = True
+
+
+@dataclass(frozen=True)
+class RefineReport:
+    """One step of the refinement: the basis size and how many vertices changed image."""
+
+    modes: int
+    last_modes: int
+    changed: int
+
+
+@numba.njit(parallel=True, cache=True)
+def _descend_to_nearest(queries, rows, offsets, neighbours, start, max_moves):  # pragma: no cover - compiled
+    """For each query, walk from its start vertex to the neighbour nearest to it while that helps."""
+    n, k = queries.shape
+    out = np.empty(n, dtype=np.int64)
+    for i in numba.prange(n):
+        v = start[i]
+        best = 0.0
+        for c in range(k):
+            best += (queries[i, c] - rows[v, c]) ** 2
+        for _ in range(max_moves):
+            next_v = v
+            for slot in range(offsets[v], offsets[v + 1]):
+                u = neighbours[slot]
+                d = 0.0
+                for c in range(k):
+                    d += (queries[i, c] - rows[u, c]) ** 2
+                    if d >= best:
+                        break
+                if d < best:
+                    best, next_v = d, u
+            if next_v == v:
+                break
+            v = next_v
+        out[i] = v
+    return out
+
+
+def nearest_rows_near(queries: FloatArray, rows: FloatArray, rings: tuple[np.ndarray, np.ndarray],
+                      start: np.ndarray, max_moves: int = 64) -> np.ndarray:
+    """(n,) int: for each query a vertex of ``mesh`` whose row is nearest, searched near ``start``.
+
+    A descent over the two-ring of each vertex: from the current image, move to the neighbour
+    whose row is nearer the query until none is. The cost is a few dozen rows a query
+    instead of all M (a brute-force search over 5,000 vertices took 0.12 s a step, and 60k
+    vertices would take minutes), and a map that GMDS already has in the right place only
+    needs local moves.
+    """
+    offsets, neighbours = rings
+    return _descend_to_nearest(np.ascontiguousarray(queries), np.ascontiguousarray(rows), offsets, neighbours,
+                               np.asarray(start, dtype=np.int64), max_moves)
+
+
+def nearest_rows(queries: FloatArray, rows: FloatArray) -> np.ndarray:
+    """(n,) int: for each query the index of the nearest row, searched over all rows.
+
+    Brute force through matrix products, a block of queries at a time: in the 30 spectral
+    coordinates of a functional map on 5k-vertex meshes it took 0.2 s against 0.7 s for a
+    k-d tree (whose pruning fails in that many dimensions). Past ``BRUTE_FORCE_PAIRS``
+    query-row pairs the k-d tree is used, whose cost grows more slowly.
+    """
+    queries, rows = np.ascontiguousarray(queries, dtype=float), np.ascontiguousarray(rows, dtype=float)
+    if len(queries) * len(rows) > BRUTE_FORCE_PAIRS:
+        return cKDTree(rows).query(queries)[1].astype(np.int64)
+    norms = np.einsum("ij,ij->i", rows, rows)
+    out = np.empty(len(queries), dtype=np.int64)
+    block = max(1, BRUTE_FORCE_BLOCK // max(len(rows), 1))
+    for start in range(0, len(queries), block):
+        products = queries[start:start + block] @ rows.T
+        products *= -2.0
+        products += norms
+        out[start:start + block] = np.argmin(products, axis=1)
+    return out
+
+
+def two_rings(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices within two edges of each vertex, as compressed lists (offsets, neighbours)."""
+    adjacency = (mesh.vertex_adjacency > 0).astype(np.int32)
+    rings = (adjacency + adjacency @ adjacency).tocsr()
+    rings.setdiag(0)
+    rings.eliminate_zeros()
+    return rings.indptr.astype(np.int64), rings.indices.astype(np.int64)
+
+
+def _functional_map(weighted: FloatArray, gram: FloatArray, images: FloatArray, orthogonal: bool) -> FloatArray:
+    """(k, k) map C with ``phi_s @ C ~ images`` in the source's mass inner product.
+
+    ``weighted`` is ``(phi_s * mass).T`` and ``gram`` is ``weighted @ phi_s``, both for at least
+    k modes: the leading blocks of the largest basis serve every smaller one.
+    """
+    k = images.shape[1]
+    c = np.linalg.solve(gram[:k, :k], weighted[:k] @ images)
+    if orthogonal:
+        u, _, vt = np.linalg.svd(c)
+        c = u @ vt
+    return c
+
+
+def spectral_bases(source: TriMesh, target: TriMesh, modes: int) -> tuple[FloatArray, FloatArray]:
+    """The first ``modes`` eigenfunctions of both meshes, scaled to unit-area surfaces.
+
+    A millimetre mesh and a metre mesh get the same coordinates, and the transpose of a
+    functional map undoes it as for two surfaces of one size. The eigenpairs are cached per mesh.
+
+    Returns
+    -------
+    phi_s : (M_s, modes) float
+    phi_t : (M_t, modes) float
+    """
+    phi_s = laplacian_eigenpairs(source, modes)[1] * np.sqrt(source.area)
+    phi_t = laplacian_eigenpairs(target, modes)[1] * np.sqrt(target.area)
+    return phi_s, phi_t
+
+
+def zoomout(
+    phi_s: FloatArray,
+    mass_s: FloatArray,
+    phi_t: FloatArray,
+    rings: tuple[np.ndarray, np.ndarray],
+    images: FloatArray,
+    vertices: np.ndarray,
+    sizes: list[int],
+    orthogonal: bool = False,
+) -> Generator[RefineReport, None, tuple[np.ndarray, FloatArray]]:
+    """ZoomOut steps for some source vertices; a generator, one report per basis size.
+
+    Parameters
+    ----------
+    phi_s : (n, k) float
+        Source eigenfunctions at the n refined source vertices.
+    mass_s : (n,) float
+        Their areas (weights of the fit).
+    phi_t : (M_t, k) float
+        Target eigenfunctions.
+    rings : (offsets, neighbours)
+        :func:`two_rings` of the target.
+    images : (n, k) float
+        Target eigenfunctions at the current images.
+    vertices : (n,) int
+        Current target vertices of the images (where each search starts).
+    sizes : list of int
+        Basis sizes, ascending.
+    orthogonal : bool
+
+    Returns
+    -------
+    vertices : (n,) int
+        The last point map.
+    c : (k_last, k_last) float
+        The last functional map.
+    """
+    c = None
+    weighted = np.ascontiguousarray(phi_s[:, :sizes[-1]].T * mass_s)  # (k, n)
+    gram = weighted @ phi_s[:, :sizes[-1]]
+    for k in sizes:
+        c = _functional_map(weighted, gram, images[:, :k], orthogonal)
+        # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
+        # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
+        # the source's into the target basis)
+        nearest = nearest_rows_near(phi_s[:, :k], phi_t[:, :k] @ c.T, rings, vertices)
+        changed = int(np.sum(nearest != vertices))
+        vertices, images = nearest, phi_t[nearest]
+        yield RefineReport(k, sizes[-1], changed)
+    return vertices, c
+
+
+def seen_modes(phi: FloatArray, mass: FloatArray, sizes: list[int]) -> int:
+    """The largest of ``sizes`` whose unit-area eigenfunctions the fitted vertices still tell apart.
+
+    Over the whole surface the eigenfunctions are orthonormal; over part of it their Gram
+    matrix loses rank as modes come that live mostly in the left-out part, and their
+    coefficients in the fitted map grow without bound. On the faces the smallest eigenvalue
+    of the Gram matrix of 120 modes is 0.29 outside a 0.8 cm lip band, 0.008 outside a 1.5 cm
+    band and 0.001 outside a 2.5 cm one, where the refinement over all 120 took the map from
+    0.0013 to 0.0147. The basis stops where that eigenvalue falls under :data:`MIN_SEEN`; it
+    only falls as modes are added (the blocks interlace). A shorter basis is coarser: the
+    match keeps the refined map only where it scores better than the unrefined one.
+
+    Returns
+    -------
+    int
+        That size, or 0 when even the smallest basis is not seen.
+    """
+    gram = (phi[:, :sizes[-1]].T * mass) @ phi[:, :sizes[-1]]
+    for k in reversed(sizes):
+        if np.linalg.eigvalsh(gram[:k, :k])[0] >= MIN_SEEN:
+            return k
+    return 0
+
+
+def agreeing_modes(values_s: FloatArray, values_t: FloatArray, first: int, last: int) -> int:
+    """The basis size up to which the two surfaces' spectra agree.
+
+    Isometric surfaces of one area have one spectrum; where two surfaces differ in shape their
+    eigenvalues part as the frequency grows, and the higher eigenfunctions no longer correspond
+    (each is a standing wave of its own surface). Measured over 30-mode windows from mode 20
+    (median of ``|log|`` of the ratio of the unit-area eigenvalues): at most 0.027 on the sumner
+    poses and the faces, up to 0.041 between two faust_r people of different build, and 0.087
+    from lion to cat, whose first window over :data:`SPECTRUM_TOLERANCE` starts at mode 52.
+    lion -> cat refined over 60 modes: 0.0221 error, over 150: 0.0259.
+
+    Parameters
+    ----------
+    values_s, values_t : (>= last,) float
+        Ascending eigenvalues of the unit-area surfaces (``lambda * area``).
+    first, last : int
+        The smallest and the largest basis size asked for.
+
+    Returns
+    -------
+    int
+        ``last``, or the first mode of the first window where the spectra part (at least ``first``).
+    """
+    ratio = np.abs(np.log(np.maximum(values_s[1:last], 1e-12) / np.maximum(values_t[1:last], 1e-12)))
+    for start in range(max(first - 1, 0), len(ratio) - SPECTRUM_WINDOW + 1):  # ratio[i] is mode i + 1
+        if np.median(ratio[start:start + SPECTRUM_WINDOW]) > SPECTRUM_TOLERANCE:
+            return max(first, start + 1)
+    return last
+
+
+def basis_sizes(first: int, last: int, step: int) -> list[int]:
+    """``first, first + step, ...`` up to and including ``last``."""
+    sizes = list(range(min(first, last), last + 1, max(step, 1)))
+    return sizes if sizes[-1] == last else sizes + [last]
+
+
+def iter_refine(
+    source: TriMesh,
+    target: TriMesh,
+    points: SurfacePoints,
+    options: RefineOptions | None = None,
+    *,
+    source_mask: BoolArray | None = None,
+) -> Generator[RefineReport, None, SurfacePoints]:
+    """Refine the image of every source vertex; a generator, one report per basis size.
+
+    Parameters
+    ----------
+    source, target : TriMesh
+    points : SurfacePoints
+        The map to refine: ``source.n_vertices`` points on the target, in source vertex order.
+    options : RefineOptions, optional
+    source_mask : (M_s,) bool, optional
+        Vertices left out of the fit; they keep their image.
+
+    Yields
+    ------
+    RefineReport
+
+    Returns
+    -------
+    SurfacePoints
+        The refined image of every source vertex.
+    """
+    options = options or RefineOptions()
+    if len(points) != source.n_vertices:
+        raise ValueError(f"the map has {len(points)} points but {source.name} has {source.n_vertices} vertices")
+    fitted = np.ones(source.n_vertices, dtype=bool) if source_mask is None else ~np.asarray(source_mask, bool)
+    # at least MIN_VERTICES_PER_MODE fitted vertices a mode: more modes than that fit the noise of the map
+    last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE,
+                   target.n_vertices // MIN_VERTICES_PER_MODE), 2)
+    # no higher than where the two spectra part: there the bases no longer correspond
+    last = agreeing_modes(laplacian_eigenpairs(source, last)[0] * source.area,
+                          laplacian_eigenpairs(target, last)[0] * target.area, options.first_modes, last)
+    phi_s, phi_t = spectral_bases(source, target, last)
+    sizes = basis_sizes(options.first_modes, last, options.step)
+    if source_mask is not None:
+        # no more modes than the fitted part of the surface can tell apart
+        last = seen_modes(phi_s[fitted], source.vertex_areas[fitted] / source.area, sizes)
+        if last == 0:
+            return points  # the mask hides too much of the surface for even the first modes
+        sizes = [k for k in sizes if k <= last]
+    images = carry_values(target, points.subset(fitted), phi_t)  # (n, k): target modes at each image
+    vertices = points.nearest_vertices(target)
+    fitted_vertices, c = yield from zoomout(phi_s[fitted], source.vertex_areas[fitted], phi_t, two_rings(target),
+                                            images, vertices[fitted], sizes, options.orthogonal)
+    vertices = vertices.copy()
+    vertices[fitted] = fitted_vertices
+    refined = SurfacePoints.from_vertices(target, vertices)
+    if options.sub_vertex:
+        refined = _project_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)
+    faces = np.where(fitted, refined.faces, points.faces)
+    bary = np.where(fitted[:, None], refined.bary, points.bary)
+    return SurfacePoints(faces, bary)
+
+
+def _project_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, vertices) -> SurfacePoints:
+    """For each query, the nearest point (in spectral coordinates) of the triangles around its vertex.
+
+    Each triangle is the affine image of its corners' coordinates; the nearest point of a
+    triangle to a query is the clamped least-squares solution over its two edge vectors.
+    """
+    offsets, face_of = target.vertex_faces  # faces around each vertex, compressed
+    best_d = np.full(len(vertices), np.inf)
+    best_face = np.empty(len(vertices), dtype=np.int64)
+    best_bary = np.zeros((len(vertices), 3))
+    counts = np.diff(offsets)[vertices]
+    for slot in range(int(counts.max())):
+        has = counts > slot
+        rows = np.flatnonzero(has)
+        faces = face_of[offsets[vertices[rows]] + slot]
+        corners = target.faces[faces]  # (r, 3)
+        p0, p1, p2 = (phi_t[corners[:, i]] for i in range(3))
+        e1, e2, r = p1 - p0, p2 - p0, query[rows] - p0
+        bary = _clamped_triangle_coordinates(e1, e2, r)
+        proj = p0 + bary[:, 1:2] * e1 + bary[:, 2:3] * e2
+        d = np.sum((query[rows] - proj) ** 2, axis=1)
+        better = d < best_d[rows]
+        take = rows[better]
+        best_d[take], best_face[take], best_bary[take] = d[better], faces[better], bary[better]
+    return SurfacePoints(best_face, best_bary)
+
+
+def _clamped_triangle_coordinates(e1: FloatArray, e2: FloatArray, r: FloatArray) -> FloatArray:
+    """(n, 3) barycentric coordinates of the nearest point of each triangle (p0, p0+e1, p0+e2) to p0+r."""
+    a, b, c = np.sum(e1 * e1, 1), np.sum(e1 * e2, 1), np.sum(e2 * e2, 1)
+    d, e = np.sum(e1 * r, 1), np.sum(e2 * r, 1)
+    det = np.maximum(a * c - b * b, 1e-300)
+    u, v = (c * d - b * e) / det, (a * e - b * d) / det
+    inside = (u >= 0) & (v >= 0) & (u + v <= 1)
+    out = np.stack([1 - u - v, u, v], axis=1)
+    if not inside.all():
+        # outside: the nearest point lies on one of the three edges
+        cands = []
+        for s, t in ((e1, None), (e2, None), (e2 - e1, e1)):
+            base = np.zeros_like(r) if t is None else t
+            length = np.maximum(np.sum(s * s, 1), 1e-300)
+            lam = np.clip(np.sum(s * (r - base), 1) / length, 0, 1)
+            cands.append((np.sum((r - base - lam[:, None] * s) ** 2, 1), lam))
+        dist = np.stack([c_[0] for c_ in cands], axis=1)
+        which = np.argmin(dist, axis=1)
+        lam = np.choose(which, [c_[1] for c_ in cands])
+        edge = np.zeros_like(out)
+        edge[which == 0] = np.stack([1 - lam, lam, 0 * lam], 1)[which == 0]
+        edge[which == 1] = np.stack([1 - lam, 0 * lam, lam], 1)[which == 1]
+        edge[which == 2] = np.stack([0 * lam, 1 - lam, lam], 1)[which == 2]
+        out = np.where(inside[:, None], out, edge)
+    return out
+
+
+def refine_map(
+    source: TriMesh,
+    target: TriMesh,
+    points: SurfacePoints,
+    options: RefineOptions | None = None,
+    *,
+    source_mask: BoolArray | None = None,
+) -> SurfacePoints:
+    """:func:`iter_refine` run to the end."""
+    return drain(iter_refine(source, target, points, options, source_mask=source_mask))

@@ -1,0 +1,43 @@
+"""Wave kernel signature (Aubry et al. 2011): a scale-free descriptor of local shape at every vertex."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..mesh import TriMesh
+from ..typed import FloatArray
+from .laplacian import laplacian_eigenpairs
+
+__all__ = ["SIGNATURE_MODES", "wave_kernel_signature"]
+
+#: Laplacian eigenpairs the wave kernel signatures are computed from
+SIGNATURE_MODES = 120
+
+
+def wave_kernel_signature(mesh: TriMesh, modes: int = SIGNATURE_MODES, energies: int = 32) -> FloatArray:
+    """Logarithm of the wave kernel signature of every vertex, scale-free.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+    modes : int
+        Laplacian eigenpairs used (the constant one included).
+    energies : int
+        Log-energies sampled evenly between the logs of the second and the last eigenvalue.
+
+    Returns
+    -------
+    (M, energies) float
+        ``log sum_k phi_k(x)^2 exp(-(e - log lambda_k)^2 / 2 sigma^2)``, each column divided by
+        its sum over k of the Gaussian weights, on the surface scaled to unit area (a uniformly
+        scaled copy has the same signature).
+    """
+    modes = min(modes, mesh.n_vertices - 1)
+    values, vectors = laplacian_eigenpairs(mesh, modes)
+    values, vectors = values[1:] * mesh.area, vectors[:, 1:] ** 2 * mesh.area
+    log_values = np.log(np.maximum(values, 1e-12))
+    e = np.linspace(log_values[0], log_values[-1], energies)
+    sigma = 7.0 * (e[1] - e[0]) if energies > 1 else 1.0
+    weights = np.exp(-((e[None, :] - log_values[:, None]) ** 2) / (2 * sigma**2))  # (k, energies)
+    # a floor keeps the logs finite where every mode vanishes
+    return np.log(np.maximum((vectors @ weights) / weights.sum(axis=0), 1e-12))
