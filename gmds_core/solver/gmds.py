@@ -14,12 +14,10 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..errors import GMDSError
-from ..generators import drain, relay
-from ..geodesics.interpolation import vertex_point_distances
+from ..generators import drain
 from ..geodesics.oracle import GeodesicOracle
 from ..geodesics.sampling import farthest_point_sampling, level_sizes
 from ..mesh import TriMesh
-from ..spectral.alignment import spectral_realignment
 from ..spectral.laplacian import commute_time_embedding, prefetch_eigenpairs
 from ..spectral.refine import RefineOptions, iter_refine
 from ..spectral.signatures import SIGNATURE_MODES
@@ -27,16 +25,14 @@ from ..surface_points import SurfacePoints
 from ..typed import BoolArray, IndexArray
 from .correspondence import Correspondence, LevelRecord
 from .dense_map import dense_map
-from .embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
+from .embedding_stress import embedding_distances
 from .initialization import coarse_assignments, distance_quantiles, interpolate_points
-from .objective import EmbeddingObjective
-from .optimize import minimize
+from .levels import LevelSolver
 from .options import GMDSOptions
 from .orientation import orientation_agreement
 from .partial import boundary_weights, consistency_weights, crop
 from .problem import GMDSProblem, IterationReport
 from .quality import DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
-from .region_repair import repair_regions
 from .second_start import better_map, iter_signature_map, preference_keys, score_map
 from .signature_check import SignatureCheck
 
@@ -157,156 +153,9 @@ def _solve(problem, options, source_oracle, target_oracle):
         target_coordinates = commute_time_embedding(target, options.commute_modes)
         commute = (target_coordinates, embedding_distances(source_coordinates), source_coordinates)
 
-    def objective_weights(level, size):
-        """Pair weights of the geodesic stress at a level: mask weights times the locality ramp."""
-        d = d_source[:size, :size]
-        fraction = (level - 1) / max(n_levels - 1, 1)
-        w = weights[:size, :size]
-        if options.locality > 0 and fraction > 0:
-            w = w * (np.maximum(d, 1e-12) / d[d > 0].mean()) ** -(options.locality * fraction)
-        return w
-
-    def level_objective(level, start_points, size):
-        """The geodesic stress of the level, with the commute-time stress added when asked."""
-        fraction = (level - 1) / max(n_levels - 1, 1)
-        geodesic = EmbeddingObjective(target_oracle, d_source[:size, :size], objective_weights(level, size), options.p)
-        mu = options.commute_weight_at(fraction)
-        if commute is None or mu <= 0:
-            return geodesic, geodesic
-        coordinates, d_commute, _ = commute
-        dc = d_commute[:size, :size]
-        # weights (d / mean d)^-1: relative residuals, so short pairs count as much as long ones
-        embedding = EmbeddingStress(target_oracle, coordinates, dc, (np.maximum(dc, 1e-12) / dc[dc > 0].mean()) ** -1)
-        start = start_points.off_corners()  # where the optimizer starts
-        g0 = geodesic(start, gradient=False).value
-        e0 = embedding(start, gradient=False).value
-        scale = mu * g0 / e0 if e0 > 0 else mu
-        return CombinedObjective(geodesic, embedding, scale), geodesic
-
-    def descend(objective, start_points, level, size, label, message=lambda: ""):
-        """:func:`minimize` with each step reported; returns (points, iterations, last step)."""
-        steps = minimize(
-            objective,
-            start_points,
-            method=options.optimizer,
-            max_iterations=options.max_iterations,
-            tolerance=options.tolerance,
-            gamma=options.gamma,
-            beta=options.beta,
-        )
-        last = [None]
-
-        def reported(step):
-            last[0] = step
-            return IterationReport(label, level, n_levels, step.iteration, step.value, step.distortion,
-                                   step.step, size, samples[:size], step.points, message())
-
-        points = yield from relay(steps, reported)
-        return points, 0 if last[0] is None else last[0].iteration, last[0]
-
-    def optimize_level(level, start_points, size, label):
-        objective, geodesic = level_objective(level, start_points, size)
-        points, iterations, last = yield from descend(objective, start_points, level, size, label)
-        # the record keeps the paper's stress (eq. 7), without the commute-time term
-        final = geodesic(points, gradient=False) if last is None or objective is not geodesic else last
-        return LevelRecord(samples[:size], start_points, points, final.value, final.distortion, iterations)
-
-    def extend(record: LevelRecord, size: int) -> SurfacePoints:
-        n_old = len(record.source_vertices)
-        new = interpolate_points(
-            target_oracle,
-            record.final,
-            d_source[n_old:size, :n_old],
-            neighbours=options.neighbours,
-        )
-        return record.final.concat(new)
-
-    def repair_level_regions(level: int, record: LevelRecord, objective, geodesic):
-        """:func:`~gmds_core.solver.region_repair.repair_regions` on a level; the record, updated."""
-        size = len(record.source_vertices)
-        message = [""]
-
-        def announce(region, start, of):
-            message[0] = f"re-seating the region of coarse sample {region + 1}: start {start} of {of}"
-
-        def trial_run(objective, start):
-            points, _, _ = yield from descend(objective, start, level, size, "repair", lambda: message[0])
-            return points
-
-        outcome = yield from repair_regions(
-            objective, record.final, d_source[:size, :size], objective_weights(level, size), coarse,
-            candidates, trial_run, ratio=options.repair_ratio, starts=options.repair_starts,
-            neighbours=options.neighbours, on_start=announce,
-        )
-        yield IterationReport("repair", level, n_levels, n_points=size, message=outcome.summary())
-        return replaced(record, outcome.points, geodesic) if outcome.reseated else record
-
-    def realign_level(level: int, record: LevelRecord, objective, geodesic):
-        """:func:`~gmds_core.spectral.alignment.spectral_realignment` on a level; the record, updated."""
-        size = len(record.source_vertices)
-        target_coordinates, _, source_coordinates = commute
-        vertices = spectral_realignment(source_coordinates[:size], target_coordinates, target, record.final)
-        start = SurfacePoints.from_vertices(target, vertices)
-        trial, _, _ = yield from descend(objective, start, level, size, "repair", lambda: "spectral re-alignment")
-        kept = objective(trial, gradient=False).value < objective(record.final, gradient=False).value
-        yield IterationReport("repair", level, n_levels, n_points=size,
-                              message="spectral re-alignment " + ("kept: lower stress" if kept else "dropped: higher stress"))
-        return replaced(record, trial, geodesic) if kept else record
-
-    def replaced(record: LevelRecord, points: SurfacePoints, geodesic) -> LevelRecord:
-        """The level's record with other final points (and their geodesic stress)."""
-        final = geodesic(points, gradient=False)
-        return LevelRecord(record.source_vertices, record.initial, points, final.value, final.distortion,
-                           record.iterations)
-
-    def seed_offset(images: SurfacePoints) -> float:
-        """Mean distance of the seeds' images from their targets, over the square root of the target's area."""
-        apart = vertex_point_distances(target_oracle, images, problem.seed_target)
-        return float(np.mean(np.diag(apart)) / np.sqrt(target.area))
-
-    def refining(steps, what: str, stage: str = "refine", level: int = n_levels):
-        """Refinement steps as reports; returns the refined map."""
-        return (yield from relay(steps, lambda step: IterationReport(
-            stage, level, n_levels, step.modes, n_points=problem.source.n_vertices,
-            message=f"{what}: {step.modes} of {step.last_modes} modes, {step.changed} vertices moved")))
-
-    def second_start(dense: SurfacePoints, final: LevelRecord, orientation: float, other: SurfacePoints):
-        """The signatures' map against GMDS's (:mod:`~gmds_core.solver.second_start`); the kept map, record, orientation."""
-        def score(m: SurfacePoints):
-            return score_map(check, d_source, weights, target_oracle, samples, m,
-                             seed_offset(m.subset(problem.seed_source)) if seeded else 0.0)
-
-        scores = [score(dense), score(other)]
-        kept = better_map(scores, SEED_SLACK)
-        yield IterationReport("refine", n_levels, n_levels, message=(
-            f"kept the {('GMDS', 'signatures')[kept]} map (signature gap x distortion "
-            f"{scores[0].gap * scores[0].distortion:.4f} against {scores[1].gap * scores[1].distortion:.4f}, "
-            f"orientation {scores[0].orientation:+.2f} against {scores[1].orientation:+.2f})"))
-        if kept == 0:
-            return dense, final, orientation
-        # the signatures' map has the layout GMDS missed, not always GMDS's fit: a hand can sit on
-        # the other hand (faust_r 065 -> 068: 0.047). The last level's descent and region repair
-        # from its samples, then the map of every vertex again, kept if it scores better (0.012)
-        n = len(samples)
-        objective, geodesic = level_objective(n_levels, other.subset(samples), n)
-        polished = yield from optimize_level(n_levels, other.subset(samples), n, "repair")
-        polished = yield from repair_level_regions(n_levels, polished, objective, geodesic)
-        polished_dense = dense_map(source_rows * size_ratio, target_oracle, polished.final,
-                                   neighbours=options.neighbours)
-        polished_dense = yield from refining(iter_refine(problem.source, target, polished_dense),
-                                             "refining the polished signatures' map")
-        polished_score = score(polished_dense)
-        if better_map([scores[1], polished_score], SEED_SLACK) == 1:
-            yield IterationReport("refine", n_levels, n_levels, message=(
-                "kept the signatures' map polished by GMDS (signature gap x distortion "
-                f"{polished_score.gap * polished_score.distortion:.4f})"))
-            other, final = polished_dense, polished
-        else:
-            final = replaced(final, other.subset(samples), geodesic)
-        return other, final, orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
-
     # -- coarsest level: the best of several hypotheses (automatic ones, and one from the seeds)
     candidates = farthest_point_sampling(target_oracle, min(options.target_candidates, target.n_vertices), rng=rng)
+    levels = LevelSolver(problem, options, target_oracle, samples, d_source, weights, sizes, coarse, commute, candidates)
     starts = list(
         _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
                           weights[:coarse, :coarse], options)
@@ -327,8 +176,8 @@ def _solve(problem, options, source_oracle, target_oracle):
         # hypotheses (006 -> 032: 0.026 -> 0.168; 40 pairs: mean 0.0206 -> 0.0228); on the faces
         # with a 1.5 cm lip band it was the only right start (0.19 -> 0.008)
         yield IterationReport("initialization", 1, n_levels, message="a map from the signatures alone")
-        signature_map = yield from refining(iter_signature_map(problem.source, target), "the signatures' map",
-                                            "initialization", 1)
+        signature_map = yield from levels.refining(iter_signature_map(problem.source, target),
+                                                   "the signatures' map", "initialization", 1)
         if problem.source_mask is not None:
             starts.append(signature_map.subset(samples[:coarse]))
     if seeded:
@@ -339,12 +188,8 @@ def _solve(problem, options, source_oracle, target_oracle):
     yield IterationReport("initialization", 1, n_levels, n_points=coarse,
                           message=f"{len(starts)} coarse hypotheses" + (" (the last from the seeds)" if seeded else ""))
     trials, offsets, agreements, scores = [], [], [], []
-    probe_levels = min(options.probe_levels, n_levels)
     for start in starts:
-        trial = [(yield from optimize_level(1, start, sizes[0], "initialization"))]
-        for level in range(2, probe_levels + 1):
-            size = sizes[level - 1]
-            trial.append((yield from optimize_level(level, extend(trial[-1], size), size, "initialization")))
+        trial = yield from levels.probe(start)
         last = trial[-1]
         n = len(last.source_vertices)
         if check is None:
@@ -353,7 +198,7 @@ def _solve(problem, options, source_oracle, target_oracle):
             ), last.distortion
         else:
             score, agreement = check.gap(source_rows[:n] * size_ratio, target_oracle, last.final)
-        offsets.append(seed_offset(dense_map(source_rows[:n, problem.seed_source] * size_ratio, target_oracle,
+        offsets.append(levels.seed_offset(dense_map(source_rows[:n, problem.seed_source] * size_ratio, target_oracle,
                                              last.final)) if seeded else 0.0)
         trials.append(trial)
         agreements.append(agreement)
@@ -367,32 +212,11 @@ def _solve(problem, options, source_oracle, target_oracle):
     ranked.sort(key=lambda item: item[0])
     ranked = [item for item in ranked if not item[0][0]]  # retries only among maps that keep the seeds
     records = list(ranked[0][1])
-    # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis
-    repair_at = _first_level(sizes, options.repair_points if options.repair_ratio > 0 else 0)
-    realign_at = _first_level(sizes, options.realign_points if commute is not None else 0)
-    repair_at, realign_at = (None if at is None else max(at, len(records))
-                             for at in (repair_at, realign_at))
-
-    def escape(level: int, record: LevelRecord):
-        if level not in (repair_at, realign_at):
-            return record
-        # the level's own objective: built as optimize_level built it (same start, same scale)
-        objective, geodesic = level_objective(level, record.initial, len(record.source_vertices))
-        if level == repair_at:
-            record = yield from repair_level_regions(level, record, objective, geodesic)
-        if level == realign_at:
-            record = yield from realign_level(level, record, objective, geodesic)
-        return record
 
     def finish(records: list[LevelRecord]):
         """The levels after the probed ones; returns the records and the final orientation agreement."""
-        records[-1] = yield from escape(len(records), records[-1])
-        for level in range(len(records) + 1, n_levels + 1):
-            size = sizes[level - 1]
-            records.append((yield from optimize_level(level, extend(records[-1], size), size, "optimize")))
-            records[-1] = yield from escape(level, records[-1])
-        agreement = orientation_agreement(problem.source, samples, source_rows, target_oracle, records[-1].final)
-        return records, agreement
+        records = yield from levels.finish(records)
+        return records, orientation_agreement(problem.source, samples, source_rows, target_oracle, records[-1].final)
 
     records, orientation = yield from finish(records)
     # mirrored in whole or in part at the end although the hypothesis kept the orientation at 20
@@ -413,8 +237,8 @@ def _solve(problem, options, source_oracle, target_oracle):
         dense = dense_map(source_rows * size_ratio, target_oracle, final.final, neighbours=options.neighbours)
         if options.refine:
             unrefined = dense
-            dense = yield from refining(iter_refine(problem.source, target, dense, source_mask=problem.source_mask),
-                                        "refining the dense map")
+            dense = yield from levels.refining(iter_refine(problem.source, target, dense,
+                                                           source_mask=problem.source_mask), "refining the dense map")
             if problem.source_mask is not None and check is not None:
                 # a mask shortens the basis (refine.seen_modes), and a short basis can be coarser than
                 # eq. (6) (mouthPucker, 1.5 cm band: 0.0007 unrefined, 0.0052 refined over fewer modes)
@@ -426,13 +250,14 @@ def _solve(problem, options, source_oracle, target_oracle):
                                           "unrefined" if dense is unrefined else "refined",
                                           scores[0].gap * scores[0].distortion, scores[1].gap * scores[1].distortion))
         if rival and signature_map is not None:
-            dense, final, orientation = yield from second_start(dense, final, orientation, signature_map)
+            dense, final, orientation = yield from _second_start(levels, check, source_rows, size_ratio, dense, final,
+                                                                  orientation, signature_map)
             records[-1] = final
     kept_seeds = 0.0
     if seeded:
         seed_images = dense.subset(problem.seed_source) if dense is not None else dense_map(
             source_rows[:, problem.seed_source] * size_ratio, target_oracle, final.final)
-        kept_seeds = seed_offset(seed_images)
+        kept_seeds = levels.seed_offset(seed_images)
     return Correspondence(
         source_vertices=samples,
         target_points=final.final,
@@ -445,11 +270,47 @@ def _solve(problem, options, source_oracle, target_oracle):
     )
 
 
-def _first_level(sizes: list[int], points: int) -> int | None:
-    """The first level (1-based, after the coarsest) with at least ``points`` points; None for 0 or none."""
-    if points <= 0:
-        return None
-    return next((level for level, size in enumerate(sizes, 1) if level > 1 and size >= points), None)
+def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_ratio: float, dense: SurfacePoints,
+                  final: LevelRecord, orientation: float, other: SurfacePoints):
+    """The signatures' map against GMDS's (:mod:`~gmds_core.solver.second_start`); the kept map, record, orientation.
+
+    ``source_rows`` (N, M_s): source distances from the samples, in source units.
+    """
+    problem, options, target_oracle, samples = levels.problem, levels.options, levels.target_oracle, levels.samples
+    target, n_levels, seeded = problem.target, levels.n_levels, problem.seed_source is not None
+
+    def score(m: SurfacePoints):
+        return score_map(check, levels.d_source, levels.weights, target_oracle, samples, m,
+                         levels.seed_offset(m.subset(problem.seed_source)) if seeded else 0.0)
+
+    scores = [score(dense), score(other)]
+    kept = better_map(scores, SEED_SLACK)
+    yield IterationReport("refine", n_levels, n_levels, message=(
+        f"kept the {('GMDS', 'signatures')[kept]} map (signature gap x distortion "
+        f"{scores[0].gap * scores[0].distortion:.4f} against {scores[1].gap * scores[1].distortion:.4f}, "
+        f"orientation {scores[0].orientation:+.2f} against {scores[1].orientation:+.2f})"))
+    if kept == 0:
+        return dense, final, orientation
+    # the signatures' map has the layout GMDS missed, not always GMDS's fit: a hand can sit on
+    # the other hand (faust_r 065 -> 068: 0.047). The last level's descent and region repair
+    # from its samples, then the map of every vertex again, kept if it scores better (0.012)
+    n = len(samples)
+    objective, geodesic = levels.objectives(n_levels, other.subset(samples), n)
+    polished = yield from levels.optimize(n_levels, other.subset(samples), n, "repair")
+    polished = yield from levels.repair(n_levels, polished, objective, geodesic)
+    polished_dense = dense_map(source_rows * size_ratio, target_oracle, polished.final,
+                               neighbours=options.neighbours)
+    polished_dense = yield from levels.refining(iter_refine(problem.source, target, polished_dense),
+                                                "refining the polished signatures' map")
+    polished_score = score(polished_dense)
+    if better_map([scores[1], polished_score], SEED_SLACK) == 1:
+        yield IterationReport("refine", n_levels, n_levels, message=(
+            "kept the signatures' map polished by GMDS (signature gap x distortion "
+            f"{polished_score.gap * polished_score.distortion:.4f})"))
+        other, final = polished_dense, polished
+    else:
+        final = levels.replaced(final, other.subset(samples), geodesic)
+    return other, final, orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
 
 
 def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_coarse, w_coarse, options):

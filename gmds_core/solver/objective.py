@@ -10,7 +10,7 @@ from ..geodesics.interpolation import CornerBlockCache, pair_distances
 from ..geodesics.oracle import GeodesicOracle
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray
-from .stress import stress_and_derivative
+from .stress import residual_terms, stress_and_derivative
 
 __all__ = ["EmbeddingObjective", "Evaluation"]
 
@@ -90,11 +90,7 @@ class EmbeddingObjective:
         the points as well and do not depend on the smoothing.
         """
         r = self.source_distances - self(points, gradient=False).target_distances
-        if self.p == 1:
-            s = self.smoothing
-            mag = np.sqrt(r * r + s * s) - s
-        else:
-            mag = np.abs(r) ** (2.0 if np.isinf(self.p) else self.p)
+        mag, _ = residual_terms(r, 2.0 if np.isinf(self.p) else self.p, self.smoothing)
         return np.sum(self.weights * mag, axis=1) / (0.5 * float(self.weights.sum()))
 
     def row_terms(self, index: int, point: SurfacePoints, points: SurfacePoints):
@@ -122,13 +118,7 @@ class EmbeddingObjective:
         d_s = self.source_distances[index : index + 1]
         r = d_s - pairs.distances
         total = 0.5 * float(self.weights.sum())
-        if self.p == 1:
-            s = self.smoothing
-            root = np.sqrt(r * r + s * s)
-            mag, dmag = root - s, r / root
-        else:
-            mag = np.abs(r) ** self.p
-            dmag = self.p * np.abs(r) ** (self.p - 1) * np.sign(r)
+        mag, dmag = residual_terms(r, self.p, self.smoothing)
         value = float(np.sum(w * mag)) / total
         grad = pairs.gradient_a(self.oracle.mesh, point, -w * dmag / total)
         return value, grad[0]

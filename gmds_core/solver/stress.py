@@ -7,7 +7,7 @@ from numba import njit
 
 from ..typed import FloatArray
 
-__all__ = ["stress_and_derivative"]
+__all__ = ["residual_terms", "stress_and_derivative"]
 
 
 def stress_and_derivative(
@@ -64,7 +64,46 @@ def stress_and_derivative(
 
 
 @njit(cache=True)
-def _finite_p(source_distances, target_distances, weights, p, smoothing, total):
+def _term(r, p, s):  # pragma: no cover - compiled
+    """One residual's term ``|r|^p`` (``sqrt(r^2 + s^2) - s`` at p = 1) and its derivative in r."""
+    if p == 2.0:
+        return r * r, 2.0 * r
+    if p == 1.0:
+        root = np.sqrt(r * r + s * s)
+        return root - s, r / root
+    return abs(r) ** p, p * abs(r) ** (p - 1.0) * np.sign(r)
+
+
+@njit(cache=True)
+def _terms(r, p, s):  # pragma: no cover - compiled
+    flat = r.ravel()
+    mag, dmag = np.empty(flat.size), np.empty(flat.size)
+    for k in range(flat.size):
+        mag[k], dmag[k] = _term(flat[k], p, s)
+    return mag.reshape(r.shape), dmag.reshape(r.shape)
+
+
+def residual_terms(residuals: FloatArray, p: float, smoothing: float) -> tuple[FloatArray, FloatArray]:
+    """Each residual's stress term and its derivative, for a finite ``p >= 1``.
+
+    Parameters
+    ----------
+    residuals : (...) float
+        ``d_S - d_Q`` of some pairs.
+    p : float
+    smoothing : float
+        As for :func:`stress_and_derivative` (used at p = 1 only).
+
+    Returns
+    -------
+    terms, derivatives : (...) float
+        ``|r|^p`` (``sqrt(r^2 + s^2) - s`` at p = 1) and its derivative with respect to r.
+    """
+    return _terms(np.ascontiguousarray(residuals, dtype=np.float64), float(p), max(smoothing, 1e-12))
+
+
+@njit(cache=True)
+def _finite_p(source_distances, target_distances, weights, p, smoothing, total):  # pragma: no cover - compiled
     n, m = source_distances.shape
     derivative = np.empty((n, m))
     s = max(smoothing, 1e-12)
@@ -72,15 +111,7 @@ def _finite_p(source_distances, target_distances, weights, p, smoothing, total):
     for i in range(n):
         for j in range(m):
             w = weights[i, j]
-            r = source_distances[i, j] - target_distances[i, j]
-            if p == 2.0:
-                mag, dmag = r * r, 2.0 * r
-            elif p == 1.0:
-                root = np.sqrt(r * r + s * s)
-                mag, dmag = root - s, r / root
-            else:
-                mag = abs(r) ** p
-                dmag = p * abs(r) ** (p - 1.0) * np.sign(r)
+            mag, dmag = _term(source_distances[i, j] - target_distances[i, j], p, s)
             acc += w * mag
             derivative[i, j] = -w * dmag / total
     return 0.5 * acc / total, derivative

@@ -7,7 +7,8 @@ import warnings
 import numpy as np
 import pytest
 
-from gmds_core import GeodesicOracle, match, read_mesh, refine
+from gmds_core import GeodesicOracle, match, read_mesh
+from gmds_core.spectral import refine
 from gmds_core.mesh import TriMesh
 from gmds_core.shapes import humanoid
 from gmds_core.solver.evaluation import geodesic_errors

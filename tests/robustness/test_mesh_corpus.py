@@ -107,7 +107,7 @@ def test_inward_closed_surface_warns(tmp_path):
 
 
 def test_a_parser_crash_becomes_a_mesh_error(tmp_path, monkeypatch):
-    from gmds_core import mesh_io
+    from gmds_core.io import mesh_io
 
     def broken(path, data):
         raise IndexError("list index out of range")

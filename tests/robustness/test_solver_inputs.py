@@ -8,7 +8,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gmds_core import GeodesicOracle, GMDSError, GMDSProblem, evaluate_map, evaluation, geodesics, match
+from gmds_core import GeodesicOracle, GMDSError, GMDSProblem, evaluate_map, match
+from gmds_core.geodesics import oracle
+from gmds_core.solver import evaluation
 from gmds_core.errors import MeshWarning
 from gmds_core.io.mesh_io import read_mesh
 from gmds_core.mesh import TriMesh
@@ -98,7 +100,7 @@ def test_seeds_meant_for_a_larger_mesh_are_refused(figures):
 
 
 def test_the_row_cache_refuses_with_a_message_instead_of_exhausting_memory(figures, monkeypatch):
-    monkeypatch.setattr(geodesics, "ROW_STORE_LIMIT", 4 * 346 * 10)  # ten rows
+    monkeypatch.setattr(oracle, "ROW_STORE_LIMIT", 4 * 346 * 10)  # ten rows
     with pytest.raises(GMDSError, match=r"caching \d+ distance rows of 346 vertices.*fewer samples"):
         match(*figures, **TINY)
 
