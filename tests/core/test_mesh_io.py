@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gmds_core import mesh_io
+from gmds_core.io import mesh_io, mesh_obj, mesh_write
 from gmds_core.errors import MeshError, MeshWarning
 from gmds_core.io.mesh_io import check_mesh, mesh_summary, read_mesh, write_mesh
 from gmds_core.mesh import TriMesh
@@ -251,9 +251,9 @@ def test_obj_non_finite_coordinate(tmp_path, value):
 def test_fast_and_general_obj_face_parsers_agree(tmp_path):
     text = ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
             "f 1/1/1 2/2/1 3/3/1\nf 2/2/1 4/1/1 3/3/1\n")
-    lines = mesh_io._ObjLines.scan(text)
-    fast = mesh_io._obj_faces_fast(lines)
-    general = mesh_io._obj_faces(Path("x.obj"), lines)
+    lines = mesh_obj._ObjLines.scan(text)
+    fast = mesh_obj._obj_faces_fast(lines)
+    general = mesh_obj._obj_faces(Path("x.obj"), lines)
     assert fast is not None
     for a, b in zip(fast[:3], general[:3]):
         np.testing.assert_array_equal(a, b)
@@ -603,7 +603,7 @@ def test_failed_write_keeps_the_old_file(tmp_path, monkeypatch):
     def broken_replace(src, dst):
         raise OSError("disk full")
 
-    monkeypatch.setattr(mesh_io.os, "replace", broken_replace)
+    monkeypatch.setattr(mesh_write.os, "replace", broken_replace)
     with pytest.raises(OSError, match="disk full"):
         write_mesh(TriMesh(TETRA_V, TETRA_F), path)
     assert path.read_text() == "old content"
@@ -645,7 +645,7 @@ def test_real_face_mesh():
 def test_real_face_mesh_general_parser_agrees(monkeypatch):
     path = DATA / "faces" / "generic_neutral_mesh.obj"
     fast = read_mesh(path)
-    monkeypatch.setattr(mesh_io, "_obj_faces_fast", lambda lines: None)
+    monkeypatch.setattr(mesh_obj, "_obj_faces_fast", lambda lines: None)
     general = read_mesh(path)
     np.testing.assert_array_equal(fast.faces, general.faces)
     np.testing.assert_array_equal(fast.face_uv, general.face_uv)

@@ -31,7 +31,7 @@ def test_a_failing_write_leaves_the_old_file_and_no_temporary(tmp_path, monkeypa
         monkeypatch.setattr(np, "savez_compressed", _fail)
         call = lambda: corr.save(path)  # noqa: E731
     elif writer == "mesh":
-        monkeypatch.setattr("gmds_core.io.mesh_io._ply_bytes", lambda mesh: _fail())
+        monkeypatch.setattr("gmds_core.io.mesh_write._ply_bytes", lambda mesh: _fail())
         call = lambda: write_mesh(source, path)  # noqa: E731
     elif writer == "texture":
         monkeypatch.setattr(os, "fsync", _fail)
