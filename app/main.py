@@ -26,8 +26,8 @@ class ScriptedStart:
         """Open what the options name; start the run or the screenshot."""
         from gmds_core import GMDSError
 
-        from .mask_io import read_mask
-        from .seeds import parse_seed_pairs
+        from .files.mask_io import read_mask
+        from .model.seeds import parse_seed_pairs
 
         w, args = self.window, self.args
         ok = True
@@ -113,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     from PySide6.QtWidgets import QApplication
 
-    from .main_window import MainWindow
+    from .window.main_window import MainWindow
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
     app.setApplicationName("GMDS viewer")

@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from memory import subdivided  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
-from app.main_window import MainWindow  # noqa: E402
+from app.window.main_window import MainWindow  # noqa: E402
 from gmds_core import read_mesh, write_mesh  # noqa: E402
 
 SUMNER = ROOT / ".." / "shared" / "data" / "sumner"

@@ -56,7 +56,7 @@ def window(qtbot, tmp_path, pair_files):
 
     from PySide6.QtCore import QSettings
 
-    from app.main_window import MainWindow
+    from app.window.main_window import MainWindow
 
     settings = QSettings(str(tmp_path / "settings.ini"), QSettings.Format.IniFormat)
     settings.setValue("autosave/folder", str(tmp_path / "autosave"))
@@ -81,7 +81,7 @@ def window(qtbot, tmp_path, pair_files):
 
 def non_background_share(image: np.ndarray) -> float:
     """Share of pixels that differ from the view background colour."""
-    from app.palette import BACKGROUND
+    from app.views.palette import BACKGROUND
 
     bg = np.array([int(BACKGROUND[i : i + 2], 16) for i in (1, 3, 5)])
     return float(np.mean(np.abs(image.astype(int) - bg).sum(axis=2) > 30))
@@ -97,7 +97,7 @@ def colour_share(image: np.ndarray, rgb, tolerance: int = 40) -> float:
 
 def frontal_vertex(window, role: str, near) -> int:
     """A vertex facing the camera close to a point (so a click at its position hits it)."""
-    from app.polydata import vertex_normals
+    from app.views.polydata import vertex_normals
 
     mesh = window.document.mesh(role)
     facing = vertex_normals(mesh)[:, 2] > 0.7

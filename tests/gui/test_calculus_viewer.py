@@ -107,7 +107,7 @@ def test_calculus_actions_without_a_dense_map_explain_themselves(qtbot, window):
 
 
 def test_every_calculus_action_has_a_unique_shortcut_and_a_menu(window):
-    from app.calculus_actions import CALCULUS_MENU
+    from app.window.calculus_actions import CALCULUS_MENU
 
     keys = [s.toString() for a in window.actions.values() for s in a.shortcuts()]
     assert len(keys) == len(set(keys)), sorted(k for k in keys if keys.count(k) > 1)

@@ -8,9 +8,9 @@ from dataclasses import replace
 import numpy as np
 from PySide6.QtCore import QSettings
 
-from app.autosave import AUTOSAVE_NAME
-from app.seeds import SeedPairs
-from app.session import read_session
+from app.files.autosave import AUTOSAVE_NAME
+from app.files.session import read_session
+from app.model.seeds import SeedPairs
 
 from .conftest import run_and_wait
 
@@ -90,7 +90,7 @@ def test_autosave_is_written_while_unsaved_and_removed_on_close(qtbot, window):
 
 
 def test_a_new_window_recovers_the_autosave_of_a_killed_run(qtbot, window, tmp_path):
-    from app.main_window import MainWindow
+    from app.window.main_window import MainWindow
 
     window.autosave.timer.setInterval(100)
     seeds, mask = _edit(window)

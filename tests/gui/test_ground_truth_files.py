@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.truth_dialog import MAP_1, VTS
-from app.truth_spec import TruthSpec
+from app.model.truth_spec import TruthSpec
+from app.panels.truth_dialog import MAP_1, VTS
 
 from .conftest import run_and_wait
 
@@ -25,7 +25,7 @@ def dialogs(monkeypatch):
         titles.append(title)
         return answers.pop(0)
 
-    monkeypatch.setattr("app.truth_dialog.QFileDialog.getOpenFileName", fake)
+    monkeypatch.setattr("app.panels.truth_dialog.QFileDialog.getOpenFileName", fake)
     return answers, titles
 
 

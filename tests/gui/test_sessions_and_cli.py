@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_session_round_trip_and_export(qtbot, window, tmp_path, pair_files):
     from PySide6.QtCore import QSettings
 
-    from app.main_window import MainWindow
+    from app.window.main_window import MainWindow
 
     doc = window.document
     mask = np.zeros(doc.mesh("source").n_vertices, dtype=bool)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PySide6.QtCore import QPoint
 
-from app.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
+from app.views.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 from gmds_core import GMDSOptions
 from gmds_core.solver.gmds import SEED_SLACK
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.analysis import error_curve, per_point_distortion
-from app.mask_brush import filled_mask
-from app.mask_io import read_mask, write_mask
-from app.seeds import SeedPairs, parse_seed_pairs
-from app.session import Session, read_session, write_session
+from app.files.mask_io import read_mask, write_mask
+from app.files.session import Session, read_session, write_session
+from app.model.analysis import error_curve, per_point_distortion
+from app.model.seeds import SeedPairs, parse_seed_pairs
+from app.tools.mask_brush import filled_mask
 from gmds_core import GMDSError
 from gmds_core.shapes import plane_grid
 

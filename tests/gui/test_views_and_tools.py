@@ -6,7 +6,7 @@ import numpy as np
 from PySide6.QtCore import QMimeData, QPoint, QPointF, Qt, QUrl
 from PySide6.QtGui import QDropEvent
 
-from app.palette import SURFACE_RGB, distinct_colours
+from app.views.palette import SURFACE_RGB, distinct_colours
 
 from .conftest import click_vertex, colour_share, drag_on, frontal_vertex, non_background_share
 

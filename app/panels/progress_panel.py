@@ -8,7 +8,7 @@ from PySide6.QtWidgets import QHBoxLayout, QLabel, QPlainTextEdit, QProgressBar,
 
 from gmds_core import IterationReport
 
-from .stress_plot import StressPlot
+from ..views.stress_plot import StressPlot
 
 __all__ = ["ProgressPanel", "progress_fraction"]
 

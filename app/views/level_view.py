@@ -11,7 +11,7 @@ from PySide6.QtWidgets import QCheckBox, QLabel, QSlider, QVBoxLayout, QWidget
 
 from gmds_core import LevelRecord
 
-from .document import Document
+from ..model.document import Document
 from .mesh_view import MeshView
 from .palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 

@@ -13,7 +13,13 @@ import traceback
 
 from PySide6.QtCore import QObject, Qt, QThread, QTimer, Signal, Slot
 
+from gmds_core.generators import drain
+
 __all__ = ["GeneratorWorker", "JobRunner"]
+
+
+class _StopRequested(Exception):
+    """Raised between two steps of a job whose stop was requested (never inside the job)."""
 
 
 class GeneratorWorker(QObject):
@@ -49,17 +55,25 @@ class GeneratorWorker(QObject):
         """Step the generator to its end, a stop request, or an exception."""
         steps = self.job.steps()
         try:
-            while not self._stop.is_set():
-                try:
-                    report = next(steps)
-                except StopIteration as finished:
-                    self.done.emit(finished.value)
-                    return
-                self.progress.emit(report)
-            steps.close()
-            self.cancelled.emit()
+            try:
+                self._raise_if_stopped()
+                result = drain(steps, self._emit)
+            except _StopRequested:
+                steps.close()
+                self.cancelled.emit()
+                return
+            self.done.emit(result)
         except Exception as exc:  # any failure of the job ends up in a dialog, not a crash
             self.failed.emit(exc, traceback.format_exc())
+
+    def _emit(self, report) -> None:
+        """Hand a report on, then stop before the next step if asked to (the cancel point)."""
+        self.progress.emit(report)
+        self._raise_if_stopped()
+
+    def _raise_if_stopped(self) -> None:
+        if self._stop.is_set():
+            raise _StopRequested
 
 
 class JobRunner(QObject):

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from PySide6.QtWidgets import QFileDialog, QWidget
 
-from .truth_spec import TruthSpec, mirror_partner, template_partner
+from ..model.truth_spec import TruthSpec, mirror_partner, template_partner
 
 __all__ = ["TRUTH_FILTERS", "ask_truth_spec"]
 

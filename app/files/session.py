@@ -20,7 +20,7 @@ import numpy as np
 from gmds_core import Correspondence, GMDSError, GMDSOptions, load_correspondence
 from gmds_core.atomic import atomic_write
 
-from .seeds import SeedPairs
+from ..model.seeds import SeedPairs
 
 __all__ = ["SESSION_SUFFIX", "Session", "read_session", "write_session"]
 

@@ -28,7 +28,7 @@ from gmds_core.sequence.distributed import (
 )
 from gmds_core.sequence.local import PaintedFrame
 
-from .texture_view import Painted
+from ..views.texture_view import Painted
 
 __all__ = ["SequenceJob", "SequenceRun", "default_output_folder"]
 
@@ -111,7 +111,7 @@ class SequenceJob:
         Frames done but not readable for the playback, by name.
     """
 
-    kind = "sequence"
+    label = "sequence"
 
     def __init__(
         self,
@@ -146,7 +146,9 @@ class SequenceJob:
         yield IterationReport("sequence", message=f"sequence: starting {self.run.where()}")
         try:
             with dask_client(self.run.workers, self.run.scheduler) as client:
-                yield IterationReport("sequence", message=f"sequence: {len(self.jobs)} frames to {self.out_dir}")
+                yield IterationReport(
+                    "sequence", message=f"sequence: {len(self.jobs)} frames to {self.out_dir}"
+                )
                 with closing(iter_sequence(mesh, self.jobs, self.settings, client)) as steps:
                     for progress in steps:
                         self.progress = progress
@@ -180,3 +182,19 @@ class SequenceJob:
             outcomes += (FrameOutcome(job.index, job.path.name),)
         if late:
             self.progress = SequenceProgress(len(self.jobs), outcomes, outcomes[-1])
+
+    # ------------------------------------------- outcome (GUI thread, see app.jobs)
+    def on_started(self, window) -> None:
+        """The calculus controller showed the start when it queued the job."""
+
+    def on_reports(self, window, reports: list[IterationReport]) -> None:
+        """Show the frames done so far on the sequence panel."""
+        window.calculus.sequence_progressed(self)
+
+    def on_finished(self, window) -> None:
+        """Show the painted frames."""
+        window.calculus.sequence_ended(self, "finished")
+
+    def on_stopped(self, window, outcome: str) -> None:
+        """Show the frames painted before the stop (they are on disk, kept for a rerun)."""
+        window.calculus.sequence_ended(self, outcome)

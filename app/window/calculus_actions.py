@@ -1,8 +1,8 @@
 """The Calculus menu (Sections 5-6 of the paper): texture transfer, blend, ensemble, sequence.
 
 Builds the panels, their docks, actions and shortcuts, and turns the panels' requests into
-file dialogs, undoable ensemble edits, background sequence jobs and exports. The window
-forwards the ends of "sequence" jobs here; everything else is wired in this file.
+file dialogs, undoable ensemble edits, background sequence jobs and exports. A sequence job
+reports its progress and end here; everything else is wired in this file.
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtCore import QObject, Qt
-from PySide6.QtGui import QActionGroup
 from PySide6.QtWidgets import QComboBox, QFileDialog, QLabel, QToolBar
 
 from gmds_core import GMDSError, read_mesh
@@ -22,36 +21,106 @@ from gmds_core.calculus.ensemble import corresponding_positions
 from gmds_core.io.obj_export import write_textured_obj
 from gmds_core.sequence.local import frames_in_folder
 
-from .animation_export import write_gif
-from .blend_panel import BlendPanel
-from .ensemble_panel import EnsemblePanel
-from .ensemble_shapes import EnsembleShapes
-from .sequence_job import SequenceJob, SequenceRun
-from .sequence_panel import SequencePanel
-from .shape_display import ShapeDisplay
-from .texture_view import TEXTURE_KINDS, TextureView, paint
-from .undo_commands import EnsembleEdit
+from ..files.animation_export import write_gif
+from ..jobs.sequence_job import SequenceJob, SequenceRun
+from ..model.ensemble_shapes import EnsembleShapes
+from ..model.undo_commands import EnsembleEdit
+from ..panels.blend_panel import BlendPanel
+from ..panels.ensemble_panel import EnsemblePanel
+from ..panels.sequence_panel import SequencePanel
+from ..views.shape_display import ShapeDisplay
+from ..views.texture_view import TEXTURE_KINDS, TextureView, paint
+from .menus import SEPARATOR, ActionSpec
 
-__all__ = ["CALCULUS_MENU", "Calculus"]
+__all__ = ["CALCULUS_ACTIONS", "CALCULUS_MENU", "Calculus"]
 
 OBJ_FILTER = "Wavefront OBJ (*.obj)"
 GIF_FILTER = "Animated GIF (*.gif)"
-#: the Calculus menu, in order ("-" separates)
-CALCULUS_MENU = (
-    [f"texture_{kind}" for kind in TEXTURE_KINDS]
-    + ["export_textured_source", "export_textured_target", "-"]
-    + ["show_blend", "lambda_up", "lambda_down", "export_blend_mesh", "export_morph_gif", "-"]
-    + [
+#: the Calculus menu, in order; handlers are attributes of :class:`Calculus`
+CALCULUS_ACTIONS: tuple[ActionSpec | str, ...] = tuple(
+    ActionSpec(
+        f"texture_{kind}",
+        f"Texture: {text}",
+        "show_texture",
+        (f"Ctrl+Alt+{number}",),
+        (kind,),
+        True,
+        "texture",
+        tip="carry this texture of the target onto the source through the dense map",
+    )
+    for number, (kind, text) in enumerate(TEXTURE_KINDS.items(), start=1)
+) + (
+    ActionSpec(
+        "export_textured_source",
+        "Export Textured Source (OBJ)…",
+        "_ask_export_textured_source",
+        ("Ctrl+Shift+T",),
+    ),
+    ActionSpec(
+        "export_textured_target",
+        "Export Textured Target (OBJ)…",
+        "_ask_export_textured_target",
+        ("Ctrl+Alt+T",),
+    ),
+    SEPARATOR,
+    ActionSpec(
+        "show_blend", "Show &Blend on the Source View", "set_blend_shown", ("Ctrl+B",), checkable=True
+    ),
+    ActionSpec("lambda_up", "Lambda + 0.1", "_step_lambda", ("Ctrl+Right",), (+0.1,)),
+    ActionSpec("lambda_down", "Lambda − 0.1", "_step_lambda", ("Ctrl+Left",), (-0.1,)),
+    ActionSpec("export_blend_mesh", "Export Blended Mesh (OBJ)…", "_ask_export_blend_mesh", ("Ctrl+Alt+E",)),
+    ActionSpec("export_morph_gif", "Export Morph Animation (GIF)…", "_ask_export_morph_gif", ("Ctrl+Alt+G",)),
+    SEPARATOR,
+    ActionSpec(
         "ensemble_add_target",
-        "ensemble_add_source",
-        "ensemble_add_files",
-        "ensemble_remove",
-        "ensemble_clear",
-    ]
-    + ["ensemble_average", "ensemble_caricature", "ensemble_export", "-"]
-    + ["sequence_paint", "sequence_play", "sequence_prev", "sequence_next"]
-    + ["sequence_export_frames", "sequence_export_gif"]
+        "Ensemble: Add Target (through the map)",
+        "add_target_to_ensemble",
+        ("Ctrl+Shift+A",),
+    ),
+    ActionSpec("ensemble_add_source", "Ensemble: Add Source", "add_source_to_ensemble", ("Ctrl+Alt+A",)),
+    ActionSpec("ensemble_add_files", "Ensemble: Add Meshes…", "_ask_add_files", ("Ctrl+Alt+F",)),
+    ActionSpec(
+        "ensemble_remove", "Ensemble: Remove Selected", "remove_from_ensemble", ("Ctrl+Alt+Backspace",)
+    ),
+    ActionSpec("ensemble_clear", "Ensemble: Clear", "clear_ensemble", ("Ctrl+Alt+K",)),
+    ActionSpec(
+        "ensemble_average", "Ensemble: Show Average", "show_ensemble", ("Ctrl+Shift+U",), ("average",)
+    ),
+    ActionSpec(
+        "ensemble_caricature",
+        "Ensemble: Show Caricature",
+        "show_ensemble",
+        ("Ctrl+Shift+K",),
+        ("caricature",),
+    ),
+    ActionSpec(
+        "ensemble_export",
+        "Ensemble: Export Shown Shape (OBJ)…",
+        "_ask_export_ensemble_shape",
+        ("Ctrl+Alt+X",),
+    ),
+    SEPARATOR,
+    ActionSpec(
+        "sequence_paint",
+        "&Paint a Sequence (folder of frames)…",
+        "_ask_paint_sequence",
+        ("Ctrl+Shift+P",),
+    ),
+    ActionSpec("sequence_play", "Play / Pause the Sequence", "_toggle_playing", ("P",)),
+    ActionSpec("sequence_prev", "Previous Frame", "sequence.step", ("Alt+Left",), (-1,)),
+    ActionSpec("sequence_next", "Next Frame", "sequence.step", ("Alt+Right",), (+1,)),
+    ActionSpec(
+        "sequence_export_frames", "Export Sequence Frames (OBJ)…", "_ask_export_frames", ("Ctrl+Alt+S",)
+    ),
+    ActionSpec(
+        "sequence_export_gif",
+        "Export Sequence Animation (GIF)…",
+        "_ask_export_sequence_gif",
+        ("Ctrl+Alt+V",),
+    ),
 )
+#: the names in the Calculus menu ("-" separates)
+CALCULUS_MENU = [row if isinstance(row, str) else row.name for row in CALCULUS_ACTIONS]
 
 
 class Calculus(QObject):
@@ -88,7 +157,6 @@ class Calculus(QObject):
         self.sequence.paint_requested.connect(self._ask_paint_sequence)
         self.sequence.cancel_requested.connect(window.cancel)
         self.sequence.output_folder_requested.connect(self._ask_sequence_output)
-        window.runner.progress.connect(self._on_job_progress)
         window.runner.idle.connect(self._on_runner_idle)
         self.sequence.export_frames_requested.connect(self._ask_export_frames)
         self.sequence.export_gif_requested.connect(self._ask_export_sequence_gif)
@@ -103,85 +171,13 @@ class Calculus(QObject):
             ("Sequence: body painting, makeup", self.sequence, right),
         ]
 
-    def build_actions(self) -> None:
-        """Create the calculus actions on the window (menus and shortcuts)."""
-        a, blend, seq = self.w._action, self.blend, self.sequence
-        self.texture_group = QActionGroup(self)
-        for number, (kind, text) in enumerate(TEXTURE_KINDS.items(), start=1):
-            action = a(
-                f"texture_{kind}",
-                f"Texture: {text}",
-                lambda _c=False, k=kind: self.show_texture(k),
-                [f"Ctrl+Alt+{number}"],
-                checkable=True,
-                tip="carry this texture of the target onto the source through the dense map",
-            )
-            self.texture_group.addAction(action)
+    def connect_actions(self) -> None:
+        """Once the window has made the :data:`CALCULUS_ACTIONS`: their initial checks and links."""
         self.w.actions[f"texture_{self.texture.kind}"].setChecked(True)
-        a(
-            "export_textured_source",
-            "Export Textured Source (OBJ)…",
-            self._ask_export_textured_source,
-            ["Ctrl+Shift+T"],
-        )
-        a(
-            "export_textured_target",
-            "Export Textured Target (OBJ)…",
-            self._ask_export_textured_target,
-            ["Ctrl+Alt+T"],
-        )
-        a("show_blend", "Show &Blend on the Source View", self.set_blend_shown, ["Ctrl+B"], checkable=True)
-        blend.show_box.toggled.connect(self.w.actions["show_blend"].setChecked)
-        a("lambda_up", "Lambda + 0.1", lambda: self._step_lambda(+0.1), ["Ctrl+Right"])
-        a("lambda_down", "Lambda − 0.1", lambda: self._step_lambda(-0.1), ["Ctrl+Left"])
-        a("export_blend_mesh", "Export Blended Mesh (OBJ)…", self._ask_export_blend_mesh, ["Ctrl+Alt+E"])
-        a("export_morph_gif", "Export Morph Animation (GIF)…", self._ask_export_morph_gif, ["Ctrl+Alt+G"])
-        a(
-            "ensemble_add_target",
-            "Ensemble: Add Target (through the map)",
-            self.add_target_to_ensemble,
-            ["Ctrl+Shift+A"],
-        )
-        a("ensemble_add_source", "Ensemble: Add Source", self.add_source_to_ensemble, ["Ctrl+Alt+A"])
-        a("ensemble_add_files", "Ensemble: Add Meshes…", self._ask_add_files, ["Ctrl+Alt+F"])
-        a("ensemble_remove", "Ensemble: Remove Selected", self.remove_from_ensemble, ["Ctrl+Alt+Backspace"])
-        a("ensemble_clear", "Ensemble: Clear", self.clear_ensemble, ["Ctrl+Alt+K"])
-        a(
-            "ensemble_average",
-            "Ensemble: Show Average",
-            lambda: self.show_ensemble("average"),
-            ["Ctrl+Shift+U"],
-        )
-        a(
-            "ensemble_caricature",
-            "Ensemble: Show Caricature",
-            lambda: self.show_ensemble("caricature"),
-            ["Ctrl+Shift+K"],
-        )
-        a(
-            "ensemble_export",
-            "Ensemble: Export Shown Shape (OBJ)…",
-            self._ask_export_ensemble_shape,
-            ["Ctrl+Alt+X"],
-        )
-        a(
-            "sequence_paint",
-            "&Paint a Sequence (folder of frames)…",
-            self._ask_paint_sequence,
-            ["Ctrl+Shift+P"],
-        )
-        a("sequence_play", "Play / Pause the Sequence", lambda: seq.set_playing(not seq.playing), ["P"])
-        a("sequence_prev", "Previous Frame", lambda: seq.step(-1), ["Alt+Left"])
-        a("sequence_next", "Next Frame", lambda: seq.step(+1), ["Alt+Right"])
-        a(
-            "sequence_export_frames", "Export Sequence Frames (OBJ)…", self._ask_export_frames, ["Ctrl+Alt+S"]
-        )
-        a(
-            "sequence_export_gif",
-            "Export Sequence Animation (GIF)…",
-            self._ask_export_sequence_gif,
-            ["Ctrl+Alt+V"],
-        )
+        self.blend.show_box.toggled.connect(self.w.actions["show_blend"].setChecked)
+
+    def _toggle_playing(self) -> None:
+        self.sequence.set_playing(not self.sequence.playing)
 
     def toolbar(self) -> QToolBar:
         """A toolbar with the texture choice and the blend switch."""
@@ -475,9 +471,9 @@ class Calculus(QObject):
         )
         return True
 
-    def _on_job_progress(self, _reports) -> None:
-        job = self.w.runner.job
-        if isinstance(job, SequenceJob) and job.progress is not None:
+    def sequence_progressed(self, job: SequenceJob) -> None:
+        """Show a running sequence's frames done so far."""
+        if job.progress is not None:
             self.sequence.run_form.show_progress(job.progress)
 
     def _on_runner_idle(self) -> None:

@@ -6,9 +6,9 @@ import html
 
 from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
-from .analysis import ERROR_CURVE_MAX, error_curve
-from .document import Document
-from .line_plot import LinePlot
+from ..model.analysis import ERROR_CURVE_MAX, error_curve
+from ..model.document import Document
+from ..views.line_plot import LinePlot
 
 __all__ = ["AccuracyPanel"]
 

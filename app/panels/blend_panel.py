@@ -28,9 +28,9 @@ from gmds_core import GMDSError
 from gmds_core.calculus.blending import Blend, blend_pair
 from gmds_core.io.texture_images import read_texture, vertex_texture_colors
 
-from .document import Document
-from .shape_display import ShapeDisplay
-from .texture_view import TextureView, to_rgb8
+from ..model.document import Document
+from ..views.shape_display import ShapeDisplay
+from ..views.texture_view import TextureView, to_rgb8
 
 __all__ = ["LAMBDA_RANGE", "BlendPanel"]
 

@@ -21,7 +21,7 @@ from PySide6.QtWidgets import (
 
 from gmds_core.sequence.distributed import SequenceProgress
 
-from .sequence_job import SequenceRun
+from ..jobs.sequence_job import SequenceRun
 
 __all__ = ["SequenceRunForm"]
 

@@ -20,7 +20,7 @@ from gmds_core.calculus.generated_textures import coordinate_colors, generated_t
 from gmds_core.calculus.texture_transfer import transfer_colors, transfer_texture
 from gmds_core.io.texture_images import read_texture, vertex_texture_colors
 
-from .document import Document
+from ..model.document import Document
 
 __all__ = [
     "GENERATED_SIZE",

@@ -6,10 +6,10 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoStack
 
-from .document import Document
-from .mesh_view import MeshView
-from .palette import distinct_colours
-from .undo_commands import SeedEdit
+from ..model.document import Document
+from ..model.undo_commands import SeedEdit
+from ..views.mesh_view import MeshView
+from ..views.palette import distinct_colours
 
 __all__ = ["SeedTool"]
 

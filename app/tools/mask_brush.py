@@ -8,9 +8,9 @@ from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoStack
 from scipy.sparse.csgraph import connected_components
 
-from .document import Document
-from .mesh_view import MeshView
-from .undo_commands import MaskEdit
+from ..model.document import Document
+from ..model.undo_commands import MaskEdit
+from ..views.mesh_view import MeshView
 
 __all__ = ["MaskBrush", "filled_mask"]
 

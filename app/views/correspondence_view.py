@@ -14,7 +14,7 @@ from scipy.spatial import cKDTree
 
 from gmds_core import GMDSError
 
-from .document import Document
+from ..model.document import Document
 from .mesh_view import MeshView
 from .palette import HOVER_RGB, MASK_RGB, SURFACE_RGB, coordinate_colours, distinct_colours, scalar_colours
 

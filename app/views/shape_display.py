@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 
+from ..model.document import Document
 from .correspondence_view import CorrespondenceView, tinted
-from .document import Document
 from .mesh_view import MeshView
 
 __all__ = ["ShapeDisplay"]

@@ -23,8 +23,8 @@ from PySide6.QtWidgets import (
 
 from gmds_core import GMDSError
 
-from .ensemble_shapes import EnsembleShapes
-from .shape_display import ShapeDisplay
+from ..model.ensemble_shapes import EnsembleShapes
+from ..views.shape_display import ShapeDisplay
 
 __all__ = ["PCA_SLIDERS", "SHOW_MODES", "EnsemblePanel"]
 

@@ -15,9 +15,9 @@ from PySide6.QtWidgets import QGridLayout, QLabel, QPushButton, QSlider, QSpinBo
 from gmds_core.io.texture_images import vertex_texture_colors
 from gmds_core.sequence.local import PaintedFrame
 
-from .mesh_view import MeshView
+from ..views.mesh_view import MeshView
+from ..views.texture_view import to_rgb8
 from .sequence_run_form import SequenceRunForm
-from .texture_view import to_rgb8
 
 __all__ = ["SequencePanel"]
 

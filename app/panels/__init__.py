@@ -1,0 +1,1 @@
+"""The dock panels and dialogs: parameters, progress, accuracy, blend, ensemble, sequence, ground truth."""

@@ -1,0 +1,72 @@
+"""The window's exports: the correspondence (npz, CSV) and screenshots with both views."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PySide6.QtGui import QImage
+from PySide6.QtWidgets import QFileDialog
+
+from gmds_core import GMDSError
+
+from ..files.exporting import write_correspondence, write_png
+
+__all__ = ["ExportCommands"]
+
+
+class ExportCommands:
+    """Part of :class:`~app.window.main_window.MainWindow`: what the window writes and shows about itself."""
+
+    def export_correspondence(self, path: str | Path) -> bool:
+        """Write the result as the core's npz, or as CSV for a ``.csv`` path."""
+        corr = self.document.result
+        if corr is None:
+            self.show_error("Nothing to export", "run the solver first (F5)")
+            return False
+        try:
+            write_correspondence(path, corr, self.document.mesh("source"), self.document.mesh("target"))
+        except (OSError, GMDSError) as exc:
+            self.show_error("Cannot export", f"{path}: {exc}")
+            return False
+        self.progress.log(f"correspondence written to {path}")
+        return True
+
+    def _ask_export(self) -> None:
+        path, _ = QFileDialog.getSaveFileName(
+            self, "Export correspondence", "correspondence.npz", "NumPy archive (*.npz);;CSV (*.csv)"
+        )
+        if path:
+            self.export_correspondence(path)
+
+    def grab_image(self) -> np.ndarray:
+        """(H, W, 3) uint8: the whole window, with both 3D views pasted in."""
+        image = self.grab().toImage().convertToFormat(QImage.Format.Format_RGB888)
+        width, height = image.width(), image.height()
+        stride = image.bytesPerLine()
+        pixels = np.frombuffer(image.constBits(), dtype=np.uint8, count=stride * height)
+        out = pixels.reshape(height, stride)[:, : 3 * width].reshape(height, width, 3).copy()
+        ratio = self.devicePixelRatioF()
+        for view in self.views.values():
+            shot = view.screenshot()
+            corner = view.plotter.interactor.mapTo(self, view.plotter.interactor.rect().topLeft())
+            y0, x0 = round(corner.y() * ratio), round(corner.x() * ratio)
+            h = min(shot.shape[0], height - y0)
+            w = min(shot.shape[1], width - x0)
+            out[y0 : y0 + h, x0 : x0 + w] = shot[:h, :w]
+        return out
+
+    def save_screenshot(self, path: str | Path) -> bool:
+        """Write the window (with both views) as PNG."""
+        try:
+            write_png(path, self.grab_image())
+        except OSError as exc:
+            self.show_error("Cannot save the screenshot", f"{path}: {exc}")
+            return False
+        self.progress.log(f"screenshot written to {path}")
+        return True
+
+    def _ask_screenshot(self) -> None:
+        path, _ = QFileDialog.getSaveFileName(self, "Save screenshot", "gmds.png", "PNG (*.png)")
+        if path:
+            self.save_screenshot(path)

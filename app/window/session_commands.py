@@ -1,0 +1,174 @@
+"""The window's session commands: open, save (atomically), the unsaved-changes question, recovery."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+from PySide6.QtWidgets import QFileDialog, QMessageBox
+
+from gmds_core import GMDSError, read_mesh
+
+from ..files.session import SESSION_SUFFIX, Session, read_session, write_session
+from ..views.correspondence_view import COLOUR_MODES
+
+__all__ = ["SESSION_FILTER", "SessionCommands"]
+
+SESSION_FILTER = f"Sessions (*{SESSION_SUFFIX});;All files (*)"
+
+
+class SessionCommands:
+    """Part of :class:`~app.window.main_window.MainWindow`: sessions in and out.
+
+    Uses the window's document, parameters, colours, runner, changes, recent files, autosave,
+    progress log and error dialog; ``session_path`` is the file Ctrl+S writes (None: ask).
+    """
+
+    def current_session(self) -> Session:
+        """The document as a :class:`Session`."""
+        doc = self.document
+        try:
+            options = self.params.options()
+        except GMDSError:
+            options = doc.options
+        return Session(
+            source_path=doc.path("source"),
+            target_path=doc.path("target"),
+            seeds=doc.seeds,
+            mask=None if doc.mask is None else np.array(doc.mask),
+            options=options,
+            result=doc.result,
+            truth=None if doc.truth_spec is None else doc.truth_spec.to_meta(),
+            colour_mode=self.colours.mode,
+        )
+
+    def save_session(self, path: str | Path) -> bool:
+        """Write the session file atomically."""
+        path = Path(path)
+        try:
+            write_session(path, self.current_session())
+        except (OSError, GMDSError) as exc:
+            self.show_error("Cannot save the session", f"{path}: {exc}")
+            return False
+        self.session_path = path
+        self.changes.mark_saved()
+        self.recent.add("session", path)
+        self.progress.log(f"session saved to {path}")
+        self.show_message(f"session saved to {path}")
+        return True
+
+    def open_session(self, path: str | Path, recovered: bool = False) -> bool:
+        """Read a session: meshes, seeds, mask, parameters and result.
+
+        With ``recovered`` (an autosave), the state counts as unsaved and the file is neither
+        the session to save into nor a recent file.
+        """
+        path = Path(path)
+        try:
+            session = read_session(path)
+            meshes = {}
+            for role, mesh_path in (("source", session.source_path), ("target", session.target_path)):
+                if mesh_path is not None:
+                    with warnings.catch_warnings(record=True):
+                        warnings.simplefilter("always")
+                        meshes[role] = (read_mesh(mesh_path), mesh_path)
+        except GMDSError as exc:
+            self.show_error("Cannot open the session", str(exc))
+            return False
+        self.runner.drop_queued()
+        self.runner.cancel()
+        for role, (mesh, mesh_path) in meshes.items():
+            self.document.set_mesh(role, mesh, mesh_path)
+        try:
+            if session.mask is not None:
+                self.document.set_mask(session.mask)
+            self.document.set_seeds(session.seeds)
+            if session.truth is not None:
+                self.document.set_truth(session.truth)
+            if session.result is not None:
+                self._check_result_fits(session.result)
+        except GMDSError as exc:
+            self.show_error("The session does not fit its meshes", f"{path}: {exc}")
+            return False
+        self.params.set_options(session.options)
+        self.document.set_options(session.options)
+        self.set_colour_mode(session.colour_mode if session.colour_mode in COLOUR_MODES else "shape")
+        if session.result is not None:
+            self.document.set_result(session.result)
+        if recovered:
+            self.session_path = None
+            self.changes.mark_unsaved()
+            self.progress.log(f"autosaved session {path} recovered")
+        else:
+            self.session_path = path
+            self.changes.mark_saved()
+            self.recent.add("session", path)
+            self.progress.log(f"session {path} opened")
+        if session.result is not None:
+            self.analyse_result()
+        return True
+
+    def ask_save_changes(self) -> str:
+        """Ask what to do with unsaved changes: ``"save"``, ``"discard"`` or ``"cancel"``."""
+        buttons = QMessageBox.StandardButton
+        answer = QMessageBox.question(
+            self,
+            "Unsaved changes",
+            "The session has unsaved changes (seeds, mask, parameters or result). Save them?",
+            buttons.Save | buttons.Discard | buttons.Cancel,
+            buttons.Save,
+        )
+        return {buttons.Save: "save", buttons.Discard: "discard"}.get(answer, "cancel")
+
+    def ask_recover(self, path: Path) -> bool:
+        """Ask whether to open the autosave a killed run left behind."""
+        buttons = QMessageBox.StandardButton
+        answer = QMessageBox.question(
+            self,
+            "Recover the last session?",
+            f"The viewer did not close normally last time. Open the autosaved session?\n{path}",
+            buttons.Open | buttons.Discard,
+            buttons.Open,
+        )
+        return answer == buttons.Open
+
+    def offer_recovery(self) -> bool:
+        """If an autosave is left from a killed run, offer to open it; True if it was opened.
+
+        A declined autosave is deleted; one that cannot be read is left in place (named in
+        the error dialog).
+        """
+        path = self.autosave.path
+        if not self.autosave.exists():
+            return False
+        if not self.ask_recover(path):
+            path.unlink(missing_ok=True)
+            return False
+        return self.open_session(path, recovered=True)
+
+    def _check_result_fits(self, corr) -> None:
+        source, target = self.document.mesh("source"), self.document.mesh("target")
+        if (
+            corr.source_vertices.max() >= source.n_vertices
+            or corr.target_points.faces.max() >= target.n_faces
+        ):
+            raise GMDSError("its result refers to vertices or faces the meshes do not have")
+
+    def _save_session_here(self) -> None:
+        if self.session_path is None:
+            self._ask_save_session()
+        else:
+            self.save_session(self.session_path)
+
+    def _ask_save_session(self) -> None:
+        path, _ = QFileDialog.getSaveFileName(
+            self, "Save session", f"session{SESSION_SUFFIX}", SESSION_FILTER
+        )
+        if path:
+            self.save_session(path if path.endswith(SESSION_SUFFIX) else path + SESSION_SUFFIX)
+
+    def _ask_open_session(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Open session", "", SESSION_FILTER)
+        if path:
+            self.open_session(path)
