@@ -10,13 +10,13 @@ run on the GUI thread; the dense map itself comes from the worker's analysis.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 
 from gmds_core import GMDSError, SurfacePoints, TriMesh
-from gmds_core.calculus.generated_textures import coordinate_colors, generated_texture, projection_uv
+from gmds_core.calculus.painting import paint_mesh
 from gmds_core.calculus.texture_transfer import transfer_colors, transfer_texture
 from gmds_core.io.texture_images import read_texture, vertex_texture_colors
 
@@ -75,23 +75,18 @@ def paint(mesh: TriMesh, kind: str, projection: str = "cylindrical") -> Painted:
     GMDSError
         ``"own"`` for a mesh without UVs or without an image.
     """
-    if kind == "coords":
-        return Painted(mesh, None, coordinate_colors(mesh))
-    if kind == "own":
-        if not mesh.has_uv or mesh.texture_path is None:
-            raise GMDSError(
-                f"{mesh.name} has no texture of its own (no UVs or no image): choose a numbered grid, "
-                "a checkerboard or coordinate colours"
-            )
-        image = read_texture(mesh.texture_path)
-    elif kind in ("grid", "checker"):
-        image = generated_texture(kind, GENERATED_SIZE)
-        if not mesh.has_uv:
-            uv, face_uv = projection_uv(mesh, projection)
-            mesh = replace(mesh, uv=uv, face_uv=face_uv, texture_path=None)
-    else:
+    if kind not in TEXTURE_KINDS:
         raise GMDSError(f"unknown texture {kind!r}: use one of {', '.join(TEXTURE_KINDS)}")
-    return Painted(mesh, image, vertex_texture_colors(mesh, image))
+    if kind == "own" and (not mesh.has_uv or mesh.texture_path is None):
+        raise GMDSError(
+            f"{mesh.name} has no texture of its own (no UVs or no image): choose a numbered grid, "
+            "a checkerboard or coordinate colours"
+        )
+    painted = paint_mesh(mesh, kind, projection, read_texture(mesh.texture_path) if kind == "own" else None,
+                         GENERATED_SIZE)
+    if painted.colors is not None:
+        return Painted(painted.mesh, None, painted.colors)
+    return Painted(painted.mesh, painted.image, vertex_texture_colors(painted.mesh, painted.image))
 
 
 @dataclass(frozen=True, eq=False)

@@ -7,13 +7,8 @@ import os
 import sys
 from pathlib import Path
 
-from ..calculus.generated_textures import (
-    GENERATED_TEXTURES,
-    PROJECTIONS,
-    coordinate_colors,
-    generated_texture,
-    projection_uv,
-)
+from ..calculus.generated_textures import GENERATED_TEXTURES, PROJECTIONS
+from ..calculus.painting import paint_mesh
 from ..errors import GMDSError
 from ..io.mesh_io import write_mesh
 from ..io.obj_export import write_textured_obj
@@ -59,18 +54,12 @@ def dense_map_of(source: TriMesh, target: TriMesh, args: argparse.Namespace) -> 
 def paint(mesh: TriMesh, generate: str | None, projection: str, texture: str | None
           ) -> tuple[TriMesh, FloatArray | None, FloatArray | None]:
     """The mesh ready to lend its texture: (mesh with UVs, image to write, vertex colours)."""
-    if generate == "coords":
-        return mesh, None, coordinate_colors(mesh)
-    if generate is None and texture is None:
-        if not mesh.has_uv:
-            raise GMDSError(f"{mesh.name} has no texture coordinates: pass --generate "
-                            f"{'|'.join(GENERATED_TEXTURES)}|coords or --texture IMAGE")
-        return mesh, None, None
-    if not mesh.has_uv:
-        uv, face_uv = projection_uv(mesh, projection)
-        mesh = TriMesh(mesh.vertices, mesh.faces, uv, face_uv, None, mesh.name)
-    image = read_texture(texture) if texture else generated_texture(generate)
-    return mesh, image, None
+    kind = "coords" if generate == "coords" else "image" if texture else generate or "own"
+    if kind == "own" and not mesh.has_uv:
+        raise GMDSError(f"{mesh.name} has no texture coordinates: pass --generate "
+                        f"{'|'.join(GENERATED_TEXTURES)}|coords or --texture IMAGE")
+    painted = paint_mesh(mesh, kind, projection, read_texture(texture) if kind == "image" else None)
+    return painted.mesh, painted.image, painted.colors
 
 
 def write_result(mesh: TriMesh, path: Path, image=None, colors=None) -> None:
