@@ -25,14 +25,14 @@ import numpy as np
 
 from gmds_core import GeodesicOracle, GMDSOptions, GMDSProblem, TriMesh, evaluate_map, iter_match, read_mesh
 from gmds_core.errors import MeshWarning
-from gmds_core.shapes import _midpoint_subdivide
+from gmds_core.shapes import midpoint_subdivide
 
 CAMEL = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "sumner" / "camel-poses"
 
 
 def subdivided(mesh: TriMesh) -> TriMesh:
     """The mesh with every triangle split into four (new vertices after the old ones)."""
-    vertices, faces = _midpoint_subdivide(mesh.vertices, mesh.faces)
+    vertices, faces = midpoint_subdivide(mesh.vertices, mesh.faces)
     return TriMesh(vertices, faces, name=f"{mesh.name} (subdivided)")
 
 

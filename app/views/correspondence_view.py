@@ -12,7 +12,7 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 from scipy.spatial import cKDTree
 
-from gmds_core import GMDSError
+from gmds_core import GMDSError, carry_values
 
 from ..model.document import Document
 from .mesh_view import MeshView
@@ -111,9 +111,7 @@ class CorrespondenceView(QObject):
         if self.mode == "dense":
             target = doc.mesh("target")
             target_rgb = coordinate_colours(target.vertices)
-            dense = analysis.dense
-            corner_rgb = target_rgb[target.faces[dense.faces]].astype(np.float64)  # (M_s, 3, 3)
-            carried = np.einsum("mi,mij->mj", dense.bary, corner_rgb)
+            carried = carry_values(target, analysis.dense, target_rgb)
             return {
                 "source": np.round(carried).astype(np.uint8),
                 "target": target_rgb,

@@ -19,6 +19,7 @@ from ..typed import FloatArray, IndexArray
 __all__ = [
     "cylinder_geodesic",
     "icosphere",
+    "midpoint_subdivide",
     "open_cylinder",
     "plane_grid",
     "sphere_geodesic",
@@ -91,7 +92,7 @@ def plane_grid(
 
 
 # ---------------------------------------------------------------- sphere
-def _midpoint_subdivide(vertices: FloatArray, faces: IndexArray) -> tuple[FloatArray, IndexArray]:
+def midpoint_subdivide(vertices: FloatArray, faces: IndexArray) -> tuple[FloatArray, IndexArray]:
     """Split every triangle into four at its edge midpoints (vertices first, then edges)."""
     e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
     e = np.sort(e, axis=1)
@@ -151,7 +152,7 @@ def icosphere(subdivisions: int, radius: float = 1.0) -> TriMesh:
     )  # fmt: skip
     vertices /= np.linalg.norm(vertices, axis=1, keepdims=True)
     for _ in range(subdivisions):
-        vertices, faces = _midpoint_subdivide(vertices, faces)
+        vertices, faces = midpoint_subdivide(vertices, faces)
         vertices /= np.linalg.norm(vertices, axis=1, keepdims=True)
     return TriMesh(vertices * radius, faces, name=f"icosphere({subdivisions})")
 
