@@ -368,51 +368,68 @@ def _project_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, vert
     triangle to a query is the clamped least-squares solution over its two edge vectors.
     """
     offsets, face_of = target.vertex_faces  # faces around each vertex, compressed
-    best_d = np.full(len(vertices), np.inf)
-    best_face = np.empty(len(vertices), dtype=np.int64)
-    best_bary = np.zeros((len(vertices), 3))
-    counts = np.diff(offsets)[vertices]
-    for slot in range(int(counts.max())):
-        has = counts > slot
-        rows = np.flatnonzero(has)
-        faces = face_of[offsets[vertices[rows]] + slot]
-        corners = target.faces[faces]  # (r, 3)
-        p0, p1, p2 = (phi_t[corners[:, i]] for i in range(3))
-        e1, e2, r = p1 - p0, p2 - p0, query[rows] - p0
-        bary = _clamped_triangle_coordinates(e1, e2, r)
-        proj = p0 + bary[:, 1:2] * e1 + bary[:, 2:3] * e2
-        d = np.sum((query[rows] - proj) ** 2, axis=1)
-        better = d < best_d[rows]
-        take = rows[better]
-        best_d[take], best_face[take], best_bary[take] = d[better], faces[better], bary[better]
-    return SurfacePoints(best_face, best_bary)
+    faces, bary = _nearest_on_fans(np.ascontiguousarray(phi_t), np.ascontiguousarray(query),
+                                   np.asarray(vertices, dtype=np.int64), offsets, face_of, target.faces)
+    return SurfacePoints(faces, bary)
+
+
+@numba.njit(parallel=True, cache=True)
+def _nearest_on_fans(rows, query, vertices, offsets, face_of, faces):  # pragma: no cover - compiled
+    """(face, barycentric coordinates) of each query's nearest point on the fan of its vertex."""
+    n, k = query.shape
+    best_face = np.empty(n, dtype=np.int64)
+    best_bary = np.zeros((n, 3))
+    e1, e2, r = np.empty((n, k)), np.empty((n, k)), np.empty((n, k))
+    for i in numba.prange(n):
+        v = vertices[i]
+        best = np.inf
+        for slot in range(offsets[v], offsets[v + 1]):
+            f = face_of[slot]
+            c0, c1, c2 = faces[f, 0], faces[f, 1], faces[f, 2]
+            for x in range(k):
+                e1[i, x] = rows[c1, x] - rows[c0, x]
+                e2[i, x] = rows[c2, x] - rows[c0, x]
+                r[i, x] = query[i, x] - rows[c0, x]
+            b0, b1, b2 = _triangle_coordinates(e1[i], e2[i], r[i])
+            d = 0.0
+            for x in range(k):
+                gap = r[i, x] - b1 * e1[i, x] - b2 * e2[i, x]
+                d += gap * gap
+            if d < best:
+                best, best_face[i] = d, f
+                best_bary[i, 0], best_bary[i, 1], best_bary[i, 2] = b0, b1, b2
+    return best_face, best_bary
+
+
+@numba.njit(cache=True)
+def _triangle_coordinates(e1, e2, r):  # pragma: no cover - compiled
+    """Barycentric coordinates of the nearest point of the triangle (p0, p0 + e1, p0 + e2) to p0 + r."""
+    a, b, c, d, e = np.dot(e1, e1), np.dot(e1, e2), np.dot(e2, e2), np.dot(e1, r), np.dot(e2, r)
+    det = max(a * c - b * b, 1e-300)
+    u, v = (c * d - b * e) / det, (a * e - b * d) / det
+    if u >= 0 and v >= 0 and u + v <= 1:
+        return 1.0 - u - v, u, v
+    # outside: the nearest point lies on one of the three edges (p0-p1, p0-p2, p1-p2)
+    best, which, best_lam = np.inf, 0, 0.0
+    for edge in range(3):
+        s = e1 if edge == 0 else e2 if edge == 1 else e2 - e1
+        base = r if edge < 2 else r - e1
+        lam = min(max(np.dot(s, base) / max(np.dot(s, s), 1e-300), 0.0), 1.0)
+        gap = base - lam * s
+        dist = np.dot(gap, gap)
+        if dist < best:
+            best, which, best_lam = dist, edge, lam
+    if which == 0:
+        return 1.0 - best_lam, best_lam, 0.0
+    if which == 1:
+        return 1.0 - best_lam, 0.0, best_lam
+    return 0.0, 1.0 - best_lam, best_lam
 
 
 def _clamped_triangle_coordinates(e1: FloatArray, e2: FloatArray, r: FloatArray) -> FloatArray:
     """(n, 3) barycentric coordinates of the nearest point of each triangle (p0, p0+e1, p0+e2) to p0+r."""
-    a, b, c = np.sum(e1 * e1, 1), np.sum(e1 * e2, 1), np.sum(e2 * e2, 1)
-    d, e = np.sum(e1 * r, 1), np.sum(e2 * r, 1)
-    det = np.maximum(a * c - b * b, 1e-300)
-    u, v = (c * d - b * e) / det, (a * e - b * d) / det
-    inside = (u >= 0) & (v >= 0) & (u + v <= 1)
-    out = np.stack([1 - u - v, u, v], axis=1)
-    if not inside.all():
-        # outside: the nearest point lies on one of the three edges
-        cands = []
-        for s, t in ((e1, None), (e2, None), (e2 - e1, e1)):
-            base = np.zeros_like(r) if t is None else t
-            length = np.maximum(np.sum(s * s, 1), 1e-300)
-            lam = np.clip(np.sum(s * (r - base), 1) / length, 0, 1)
-            cands.append((np.sum((r - base - lam[:, None] * s) ** 2, 1), lam))
-        dist = np.stack([c_[0] for c_ in cands], axis=1)
-        which = np.argmin(dist, axis=1)
-        lam = np.choose(which, [c_[1] for c_ in cands])
-        edge = np.zeros_like(out)
-        edge[which == 0] = np.stack([1 - lam, lam, 0 * lam], 1)[which == 0]
-        edge[which == 1] = np.stack([1 - lam, 0 * lam, lam], 1)[which == 1]
-        edge[which == 2] = np.stack([0 * lam, 1 - lam, lam], 1)[which == 2]
-        out = np.where(inside[:, None], out, edge)
-    return out
+    return np.array([_triangle_coordinates(np.ascontiguousarray(a), np.ascontiguousarray(b), np.ascontiguousarray(c))
+                     for a, b, c in zip(e1, e2, r)]).reshape(-1, 3)
 
 
 def refine_map(
