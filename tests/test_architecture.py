@@ -1,4 +1,5 @@
-"""The layout rules the import contracts cannot state: no import cycle, no module over 600 lines.
+"""The layout rules the import contracts cannot state: no import cycle, no module over 600 lines,
+and every attribute of a viewer object made in its ``__init__``.
 
 The layers themselves are import-linter contracts in pyproject.toml (``lint-imports``, run by
 scripts/run_tests.sh before the tests).
@@ -6,6 +7,7 @@ scripts/run_tests.sh before the tests).
 
 from __future__ import annotations
 
+import ast
 from pathlib import Path
 
 import grimp
@@ -69,3 +71,34 @@ def test_no_module_over_600_lines(package):
     long = {str(p.relative_to(ROOT)): n for p in (ROOT / package).rglob("*.py")
             if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LINES}
     assert long == {}, f"split these modules by responsibility: {long}"
+
+
+def _attributes_set_outside_init(tree: ast.Module) -> dict[str, dict[str, str]]:
+    """{class: {attribute: method}} for ``self.x = ...`` first made outside ``__init__``."""
+    found = {}
+    for cls in (n for n in ast.walk(tree) if isinstance(n, ast.ClassDef)):
+        methods = [n for n in cls.body if isinstance(n, ast.FunctionDef)]
+        if not any(m.name == "__init__" for m in methods):
+            continue  # dataclasses and plain namespaces
+        in_init, elsewhere = set(), {}
+        for method in methods:
+            for node in ast.walk(method):
+                targets = node.targets if isinstance(node, ast.Assign) else [node.target] \
+                    if isinstance(node, ast.AnnAssign) else []
+                for target in (t for top in targets for t in ast.walk(top)):
+                    if isinstance(target, ast.Attribute) and isinstance(target.value, ast.Name) \
+                            and target.value.id == "self":
+                        (in_init.add(target.attr) if method.name == "__init__"
+                         else elsewhere.setdefault(target.attr, method.name))
+        declared = {t.id for n in cls.body if isinstance(n, (ast.Assign, ast.AnnAssign))
+                    for t in (n.targets if isinstance(n, ast.Assign) else [n.target]) if isinstance(t, ast.Name)}
+        late = {a: m for a, m in elsewhere.items() if a not in in_init and a not in declared}
+        if late:
+            found[cls.name] = late
+    return found
+
+
+def test_viewer_objects_make_every_attribute_in_init():
+    late = {str(p.relative_to(ROOT)): found for p in (ROOT / "app").rglob("*.py")
+            if (found := _attributes_set_outside_init(ast.parse(p.read_text(encoding="utf-8"))))}
+    assert late == {}, f"create these attributes in __init__: {late}"

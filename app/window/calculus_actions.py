@@ -143,6 +143,12 @@ class Calculus(QObject):
         self.ensemble = EnsemblePanel(self.shapes, self.display)
         self.sequence = SequencePanel()
         self.sequence_image: np.ndarray | None = None
+        #: the texture choice of the toolbar (:meth:`toolbar` places it)
+        self.texture_combo = QComboBox()
+        for kind, text in TEXTURE_KINDS.items():
+            self.texture_combo.addItem(text, kind)
+        self.texture_combo.setCurrentIndex(self.texture_combo.findData(self.texture.kind))
+        self.texture_combo.activated.connect(lambda i: self.show_texture(self.texture_combo.itemData(i)))
         doc.mesh_changed.connect(self._on_mesh_changed)
         for panel in (self.blend, self.ensemble):
             panel.message.connect(window.show_message)
@@ -184,11 +190,6 @@ class Calculus(QObject):
         bar = QToolBar("Calculus")
         bar.setObjectName("calculus")
         bar.addWidget(QLabel(" texture "))
-        self.texture_combo = QComboBox()
-        for kind, text in TEXTURE_KINDS.items():
-            self.texture_combo.addItem(text, kind)
-        self.texture_combo.setCurrentIndex(self.texture_combo.findData(self.texture.kind))
-        self.texture_combo.activated.connect(lambda i: self.show_texture(self.texture_combo.itemData(i)))
         bar.addWidget(self.texture_combo)
         bar.addAction(self.w.actions["mode_texture"])
         bar.addAction(self.w.actions["show_blend"])
