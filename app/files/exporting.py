@@ -1,53 +1,107 @@
-"""Export of a correspondence (npz, CSV) and of screenshots."""
+"""Export of a correspondence and of screenshots.
+
+A correspondence goes out as the core's ``.npz`` (samples, levels and, when the viewer has it,
+the map of every source vertex), as CSV (one row per sample, or one per source vertex), or as a
+vertex map (``.map``: line i is the target vertex nearest the image of source vertex i, 0-based,
+the format ``gmds evaluate --gt`` and Ground Truth from File read).
+"""
 
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
-from gmds_core import Correspondence, TriMesh
+from gmds_core import Correspondence, GMDSError, SurfacePoints, TriMesh
 from gmds_core.atomic import atomic_write
 
-__all__ = ["write_correspondence", "write_csv", "write_png"]
+__all__ = ["EXPORT_FORMATS", "write_correspondence", "write_csv", "write_dense_csv", "write_png", "write_vertex_map"]
+
+#: (file-dialog filter, what is written) of every export of a correspondence
+EXPORT_FORMATS = {
+    "NumPy archive: samples and the map of every vertex (*.npz)": "npz",
+    "CSV, one row per sample (*.csv)": "csv",
+    "CSV, one row per source vertex (*.csv)": "dense-csv",
+    "Vertex map: target vertex of every source vertex, 0-based (*.map)": "map",
+}
+
+
+def _csv_rows(vertices, source: TriMesh, target: TriMesh, points: SurfacePoints) -> list[str]:
+    """``source_vertex, source xyz, target_face, b0-b2, target xyz, target_nearest_vertex`` rows."""
+    src = source.vertices[vertices]
+    tgt = points.to_cartesian(target)
+    nearest = points.nearest_vertices(target)
+    lines = [
+        "source_vertex,source_x,source_y,source_z,target_face,b0,b1,b2,"
+        "target_x,target_y,target_z,target_nearest_vertex"
+    ]
+    for i, v in enumerate(vertices):
+        b = points.bary[i]
+        lines.append(
+            f"{v},{src[i, 0]:.9g},{src[i, 1]:.9g},{src[i, 2]:.9g},{points.faces[i]},"
+            f"{b[0]:.9g},{b[1]:.9g},{b[2]:.9g},{tgt[i, 0]:.9g},{tgt[i, 1]:.9g},{tgt[i, 2]:.9g},{nearest[i]}"
+        )
+    return lines
+
+
+def _write_lines(path: str | os.PathLike, lines: list[str]) -> None:
+    with atomic_write(path) as fh:
+        fh.write(("\n".join(lines) + "\n").encode())
 
 
 def write_csv(path: str | os.PathLike, corr: Correspondence, source: TriMesh, target: TriMesh) -> None:
-    """One row per sample: source vertex and position, target face, barycentrics, position.
+    """One row per sample: source vertex and position, target face, barycentrics, position, nearest vertex."""
+    _write_lines(path, _csv_rows(corr.source_vertices, source, target, corr.target_points))
+
+
+def write_dense_csv(path: str | os.PathLike, dense: SurfacePoints, source: TriMesh, target: TriMesh) -> None:
+    """One row per source vertex, in vertex order, with the columns of :func:`write_csv`."""
+    _write_lines(path, _csv_rows(np.arange(source.n_vertices), source, target, dense))
+
+
+def write_vertex_map(path: str | os.PathLike, dense: SurfacePoints, target: TriMesh) -> None:
+    """Line i: the target vertex nearest the image of source vertex i (0-based)."""
+    _write_lines(path, [str(v) for v in dense.nearest_vertices(target)])
+
+
+def write_correspondence(
+    path: str | os.PathLike, corr: Correspondence, source: TriMesh, target: TriMesh,
+    dense: SurfacePoints | None = None, kind: str | None = None,
+) -> None:
+    """Write ``corr`` as ``kind`` (a value of :data:`EXPORT_FORMATS`; by default from the suffix).
 
     Parameters
     ----------
     path : path-like
     corr : Correspondence
     source, target : TriMesh
+    dense : SurfacePoints, optional
+        The map of every source vertex, when ``corr`` has none of its own (the viewer's analysis).
+    kind : str, optional
+        ``"npz"``, ``"csv"``, ``"dense-csv"`` or ``"map"``; ``.csv`` means per sample, ``.map`` a
+        vertex map, anything else the npz.
+
+    Raises
+    ------
+    GMDSError
+        A per-vertex format without a map of every vertex.
     """
-    src = source.vertices[corr.source_vertices]
-    tgt = corr.target_positions(target)
-    nearest = corr.target_points.nearest_vertices(target)
-    lines = [
-        "source_vertex,source_x,source_y,source_z,target_face,b0,b1,b2,"
-        "target_x,target_y,target_z,target_nearest_vertex"
-    ]
-    for i, v in enumerate(corr.source_vertices):
-        b = corr.target_points.bary[i]
-        lines.append(
-            f"{v},{src[i, 0]:.9g},{src[i, 1]:.9g},{src[i, 2]:.9g},{corr.target_points.faces[i]},"
-            f"{b[0]:.9g},{b[1]:.9g},{b[2]:.9g},{tgt[i, 0]:.9g},{tgt[i, 1]:.9g},{tgt[i, 2]:.9g},{nearest[i]}"
-        )
-    with atomic_write(path) as fh:
-        fh.write(("\n".join(lines) + "\n").encode())
-
-
-def write_correspondence(
-    path: str | os.PathLike, corr: Correspondence, source: TriMesh, target: TriMesh
-) -> None:
-    """CSV for a ``.csv`` path, else the core's ``.npz`` (``Correspondence.save``)."""
-    if Path(path).suffix.lower() == ".csv":
+    dense = corr.dense if corr.dense is not None else dense
+    suffix = Path(path).suffix.lower()
+    kind = kind or {".csv": "csv", ".map": "map"}.get(suffix, "npz")
+    if kind in ("dense-csv", "map") and dense is None:
+        raise GMDSError("the map of every source vertex is not computed yet: wait for the views of the result")
+    if kind == "csv":
         write_csv(path, corr, source, target)
+    elif kind == "dense-csv":
+        write_dense_csv(path, dense, source, target)
+    elif kind == "map":
+        write_vertex_map(path, dense, target)
     else:
-        corr.save(path)
+        (corr if corr.dense is not None or dense is None else replace(corr, dense=dense)).save(path)
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray) -> None:

@@ -10,7 +10,7 @@ from PySide6.QtWidgets import QFileDialog
 
 from gmds_core import GMDSError
 
-from ..files.exporting import write_correspondence, write_png
+from ..files.exporting import EXPORT_FORMATS, write_correspondence, write_png
 
 __all__ = ["ExportCommands"]
 
@@ -18,14 +18,20 @@ __all__ = ["ExportCommands"]
 class ExportCommands:
     """Part of :class:`~app.window.main_window.MainWindow`: what the window writes and shows about itself."""
 
-    def export_correspondence(self, path: str | Path) -> bool:
-        """Write the result as the core's npz, or as CSV for a ``.csv`` path."""
+    def export_correspondence(self, path: str | Path, kind: str | None = None) -> bool:
+        """Write the result (:data:`~app.files.exporting.EXPORT_FORMATS`; by default from the suffix).
+
+        The map of every source vertex the views were computed from goes with it (in the npz, or
+        as the per-vertex CSV and the vertex map).
+        """
         corr = self.document.result
         if corr is None:
             self.show_error("Nothing to export", "run the solver first (F5)")
             return False
+        analysis = self.document.analysis
         try:
-            write_correspondence(path, corr, self.document.mesh("source"), self.document.mesh("target"))
+            write_correspondence(path, corr, self.document.mesh("source"), self.document.mesh("target"),
+                                 dense=analysis.dense if analysis is not None else None, kind=kind)
         except (OSError, GMDSError) as exc:
             self.show_error("Cannot export", f"{path}: {exc}")
             return False
@@ -33,11 +39,11 @@ class ExportCommands:
         return True
 
     def _ask_export(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(
-            self, "Export correspondence", "correspondence.npz", "NumPy archive (*.npz);;CSV (*.csv)"
+        path, chosen = QFileDialog.getSaveFileName(
+            self, "Export correspondence", "correspondence.npz", ";;".join(EXPORT_FORMATS)
         )
         if path:
-            self.export_correspondence(path)
+            self.export_correspondence(path, EXPORT_FORMATS.get(chosen))
 
     def grab_image(self) -> np.ndarray:
         """(H, W, 3) uint8: the whole window, with both 3D views pasted in."""

@@ -12,6 +12,7 @@ import numpy as np
 from PIL import Image
 
 from gmds_core import load_correspondence
+from gmds_core.io.ground_truth import read_vertex_map
 
 from .conftest import non_background_share, run_and_wait
 
@@ -36,12 +37,23 @@ def test_session_round_trip_and_export(qtbot, window, tmp_path, pair_files):
     assert not list(tmp_path.glob("*.tmp"))  # written through a temporary file, renamed
 
     # export: the core's npz and a CSV with one row per sample
+    qtbot.waitUntil(lambda: doc.analysis is not None, timeout=60000)  # the views' map of every vertex
     assert window.export_correspondence(tmp_path / "out.npz")
     again = load_correspondence(tmp_path / "out.npz")
     assert np.array_equal(again.source_vertices, doc.result.source_vertices)
     assert window.export_correspondence(tmp_path / "out.csv")
     rows = (tmp_path / "out.csv").read_text().splitlines()
     assert rows[0].startswith("source_vertex,") and len(rows) == 1 + len(doc.result.source_vertices)
+    # the map of every source vertex the views show goes out too: in the npz, per vertex, as a vertex map
+    source, target, dense = doc.mesh("source"), doc.mesh("target"), doc.analysis.dense
+    assert again.dense is not None and len(again.dense) == source.n_vertices
+    np.testing.assert_array_equal(again.dense.faces, dense.faces)
+    assert window.export_correspondence(tmp_path / "every.csv", "dense-csv")
+    rows = (tmp_path / "every.csv").read_text().splitlines()
+    assert len(rows) == 1 + source.n_vertices and rows[1].split(",")[4] == str(dense.faces[0])
+    assert window.export_correspondence(tmp_path / "out.map")
+    truth = read_vertex_map(tmp_path / "out.map", source, target)  # what Ground Truth from File reads
+    np.testing.assert_array_equal(truth.target_vertices, dense.nearest_vertices(target))
     assert window.save_screenshot(tmp_path / "shot.png")
     assert non_background_share(np.asarray(Image.open(tmp_path / "shot.png"))[..., :3]) > 0.3
 
