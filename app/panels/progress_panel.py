@@ -97,6 +97,13 @@ class ProgressPanel(QWidget):
             text += f": {report.message}"
         self.stage.setText(text)
 
+    def clear_run(self) -> None:
+        """Forget the last run's display (its bar, stage and stress curve); the log stays."""
+        self.plot.reset()
+        self.bar.setValue(0)
+        self.bar.setFormat("idle")
+        self.stage.setText("")
+
     def finish(self, outcome: str) -> None:
         """A job ended (``outcome`` shown in the bar)."""
         seconds = time.perf_counter() - self._started

@@ -475,6 +475,7 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
 
     def _on_mesh_changed(self, role: str) -> None:
         self.undo_stack.clear()  # the old edits refer to the old mesh
+        self.progress.clear_run()  # the last run's curve and "done (7.0 s)" were of the old pair
         self.camera_link.reset()
         self._update_status()
 

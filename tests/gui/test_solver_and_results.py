@@ -220,3 +220,17 @@ def test_a_run_refines_the_dense_map_and_shows_its_quality_and_doubts(qtbot, win
     # without the refinement the dense map is the eq. (6) one
     window.params.refine.setChecked(False)
     assert not window.params.options().refine
+
+
+def test_a_new_pair_or_session_clears_the_last_run_display(qtbot, window, pair_files, tmp_path):
+    assert run_and_wait(qtbot, window) == "finished"
+    assert window.save_session(tmp_path / "run.gmds")
+    qtbot.waitUntil(lambda: not window.runner.busy, timeout=60000)
+    assert len(window.progress.plot.data[0]) > 0 and "done" in window.progress.bar.format()
+    assert window.open_pair(*pair_files)
+    assert len(window.progress.plot.data[0]) == 0
+    assert window.progress.bar.format() == "idle" and window.progress.bar.value() == 0
+    assert run_and_wait(qtbot, window) == "finished"
+    qtbot.waitUntil(lambda: not window.runner.busy, timeout=60000)
+    assert window.open_session(tmp_path / "run.gmds")  # its result's views are recomputed, not its curve
+    assert len(window.progress.plot.data[0]) == 0
