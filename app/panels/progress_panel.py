@@ -13,14 +13,20 @@ from ..views.stress_plot import StressPlot
 __all__ = ["ProgressPanel", "progress_fraction"]
 
 
-def progress_fraction(report: IterationReport, max_iterations: int) -> float:
+def progress_fraction(report: IterationReport, max_iterations: int, probe_levels: int = 3) -> float:
     """Share of the run done, counting levels equally and iterations within a level.
+
+    While the automatic start probes its coarse hypotheses (each over the first ``probe_levels``
+    levels) those levels' share is split between the hypotheses, so the bar never goes back
+    from one hypothesis to the next.
 
     Parameters
     ----------
     report : IterationReport
     max_iterations : int
         Iteration budget of one level.
+    probe_levels : int
+        Levels each hypothesis is probed over (``GMDSOptions.probe_levels``).
 
     Returns
     -------
@@ -28,9 +34,14 @@ def progress_fraction(report: IterationReport, max_iterations: int) -> float:
     """
     if report.n_levels <= 0 or report.level <= 0:
         return 0.0
-    within = min(report.iteration / max(max_iterations, 1), 1.0) if report.stage == "optimize" else 0.0
     if report.stage == "dense" or report.stage == "analysis":
         return 1.0
+    iterating = report.stage == "optimize" or report.n_hypotheses > 0
+    within = min(report.iteration / max(max_iterations, 1), 1.0) if iterating else 0.0
+    if report.n_hypotheses > 0:
+        probed = max(1, min(probe_levels, report.n_levels))
+        share = min((report.level - 1 + within) / probed, 1.0)
+        return (report.hypothesis - 1 + share) / report.n_hypotheses * probed / report.n_levels
     return min((report.level - 1 + within) / report.n_levels, 1.0)
 
 
@@ -56,6 +67,7 @@ class ProgressPanel(QWidget):
         layout.addLayout(left, 3)
         layout.addWidget(self.plot, 2)
         self._max_iterations = 100
+        self._probe_levels = 3
         self._started = 0.0
         self._last_message = ""
 
@@ -67,9 +79,10 @@ class ProgressPanel(QWidget):
         """Everything logged so far."""
         return self.log_view.toPlainText()
 
-    def start(self, max_iterations: int, what: str) -> None:
-        """A job starts."""
+    def start(self, max_iterations: int, what: str, probe_levels: int = 3) -> None:
+        """A job starts (``max_iterations`` a level, hypotheses probed over ``probe_levels`` levels)."""
         self._max_iterations = max_iterations
+        self._probe_levels = probe_levels
         self._last_message = ""
         self._started = time.perf_counter()
         self.bar.setValue(0)
@@ -85,8 +98,11 @@ class ProgressPanel(QWidget):
                 self.log(report.message)
             self._last_message = report.message
         report = reports[-1]
-        self.bar.setValue(round(1000 * progress_fraction(report, self._max_iterations)))
-        if report.n_levels:
+        self.bar.setValue(round(1000 * progress_fraction(report, self._max_iterations, self._probe_levels)))
+        if report.n_hypotheses:
+            self.bar.setFormat(f"hypothesis {report.hypothesis} of {report.n_hypotheses} · level {report.level}"
+                               f"/{report.n_levels} · iteration {report.iteration} · %p%")
+        elif report.n_levels:
             self.bar.setFormat(f"level {report.level}/{report.n_levels} · iteration {report.iteration} · %p%")
         else:
             self.bar.setFormat(report.stage)

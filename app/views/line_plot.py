@@ -15,6 +15,9 @@ from PySide6.QtWidgets import QSizePolicy, QWidget
 
 __all__ = ["LinePlot"]
 
+#: least distance in pixels between two marker labels (closer ones keep their line, not their label)
+MARKER_LABEL_GAP = 26
+
 
 class LinePlot(QWidget):
     """One curve with optional vertical markers, linear or logarithmic in y.
@@ -44,6 +47,11 @@ class LinePlot(QWidget):
     def data(self) -> tuple[np.ndarray, np.ndarray]:
         """(n,) x and y of the curve."""
         return self._x.copy(), self._y.copy()
+
+    @property
+    def markers(self) -> list[tuple[float, str]]:
+        """The (x, label) of every marker, in the order added."""
+        return list(self._markers)
 
     def set_data(self, x: np.ndarray, y: np.ndarray) -> None:
         """Replace the curve."""
@@ -112,14 +120,15 @@ class LinePlot(QWidget):
             )
 
         painter.setPen(QColor(180, 180, 190))
-        fmt = (lambda v: f"1e{v:.1f}") if self.log_y else (lambda v: f"{v:.3g}")
+        # the log axis is labelled with the values, not their exponents (0.032, not 1e-1.5)
+        fmt = (lambda v: _tick(10.0**v)) if self.log_y else _tick
         painter.drawText(QRectF(0, area.top() - 6, 50, 14), Qt.AlignmentFlag.AlignRight, fmt(y1))
         painter.drawText(QRectF(0, area.bottom() - 8, 50, 14), Qt.AlignmentFlag.AlignRight, fmt(y0))
         painter.drawText(
-            QRectF(area.left() - 20, area.bottom() + 1, 40, 14), Qt.AlignmentFlag.AlignHCenter, f"{x0:.3g}"
+            QRectF(area.left() - 30, area.bottom() + 1, 60, 14), Qt.AlignmentFlag.AlignHCenter, _tick(x0)
         )
         painter.drawText(
-            QRectF(area.right() - 40, area.bottom() + 1, 50, 14), Qt.AlignmentFlag.AlignRight, f"{x1:.3g}"
+            QRectF(area.right() - 70, area.bottom() + 1, 80, 14), Qt.AlignmentFlag.AlignRight, _tick(x1)
         )
         painter.save()
         painter.translate(10, area.center().y())
@@ -130,10 +139,13 @@ class LinePlot(QWidget):
         painter.restore()
         painter.setClipRect(area)
         painter.setPen(QPen(QColor(150, 150, 90), 1, Qt.PenStyle.DashLine))
+        labelled = -math.inf  # screen x of the last label drawn: labels closer than it would overlap
         for mx, label in self._markers:
             top = to_screen(mx, y1)
             painter.drawLine(top, to_screen(mx, y0))
-            painter.drawText(top + QPointF(3, 12), label)
+            if top.x() - labelled >= MARKER_LABEL_GAP:
+                painter.drawText(top + QPointF(3, 12), label)
+                labelled = top.x()
         if len(x):
             path = QPainterPath(to_screen(x[0], y[0]))
             for px, py in zip(x[1:], y[1:], strict=True):
@@ -144,3 +156,10 @@ class LinePlot(QWidget):
                 painter.setBrush(self.colour)
                 painter.drawEllipse(to_screen(x[-1], y[-1]), 3, 3)
         painter.end()
+
+
+def _tick(value: float) -> str:
+    """An axis label: whole numbers as they are (1640), others with three significant digits."""
+    if abs(value) >= 1 and float(value).is_integer() or abs(value) >= 1000:
+        return f"{value:.0f}"
+    return f"{value:.3g}"

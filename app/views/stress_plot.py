@@ -12,7 +12,11 @@ __all__ = ["StressPlot"]
 
 
 class StressPlot(LinePlot):
-    """Accumulates the stress of every optimizer report of a run."""
+    """Accumulates the stress of every optimizer report of a run.
+
+    Markers: ``h1``, ``h2``, ... where each coarse hypothesis of the automatic start begins, then
+    ``L4``, ``L5``, ... at each level after the probed ones.
+    """
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(
@@ -30,9 +34,10 @@ class StressPlot(LinePlot):
         """Plot one report (non-optimizer stages are ignored)."""
         if report.stage not in ("initialization", "optimize") or report.points is None:
             return  # stage announcements carry no stress
-        key = (report.stage, report.level)
+        # a marker at the start of each probed hypothesis, then of each later level
+        key = ("h", report.hypothesis) if report.n_hypotheses else (report.stage, report.level)
         if key != self._level:
             self._level = key
-            self.add_marker(self._count, f"L{report.level}")
+            self.add_marker(self._count, f"h{report.hypothesis}" if report.n_hypotheses else f"L{report.level}")
         self._count += 1
         self.append(self._count, report.stress)

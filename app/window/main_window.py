@@ -428,7 +428,8 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
     def _on_job_started(self, job) -> None:
         refresh_enabled(self, self.actions)
         self.cancel_button.setEnabled(True)
-        self.progress.start(self.document.options.max_iterations, job.label)
+        options = self.document.options
+        self.progress.start(options.max_iterations, job.label, options.probe_levels)
         job.on_started(self)
 
     def _on_progress(self, reports) -> None:

@@ -188,8 +188,8 @@ def _solve(problem, options, source_oracle, target_oracle):
     yield IterationReport("initialization", 1, n_levels, n_points=coarse,
                           message=f"{len(starts)} coarse hypotheses" + (" (the last from the seeds)" if seeded else ""))
     trials, offsets, agreements, scores = [], [], [], []
-    for start in starts:
-        trial = yield from levels.probe(start)
+    for index, start in enumerate(starts, 1):
+        trial = yield from levels.probe(start, (index, len(starts)))
         last = trial[-1]
         n = len(last.source_vertices)
         if check is None:

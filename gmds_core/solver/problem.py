@@ -119,6 +119,9 @@ class IterationReport:
     points : SurfacePoints or None
         Their current images on the target.
     message : str
+    hypothesis, n_hypotheses : int
+        While the automatic start probes its coarse hypotheses: which one (1-based) of how many;
+        0 otherwise.
     """
 
     stage: str
@@ -132,3 +135,5 @@ class IterationReport:
     source_vertices: IndexArray | None = None
     points: SurfacePoints | None = field(default=None, repr=False)
     message: str = ""
+    hypothesis: int = 0
+    n_hypotheses: int = 0

@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 from PySide6.QtCore import QPoint
 
+from app.panels.progress_panel import progress_fraction
+from app.views.line_plot import _tick
 from app.views.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 from gmds_core import GMDSOptions
 from gmds_core.solver.gmds import SEED_SLACK
@@ -29,6 +31,15 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     assert window.progress.bar.value() == 1000
     x, y = window.progress.plot.data
     assert len(x) > 5 and np.all(y > 0)
+    # the automatic start says which hypothesis it probes, and the bar never goes back through them
+    probed = [r for r in seen if r.n_hypotheses]
+    assert {r.hypothesis for r in probed} == set(range(1, probed[0].n_hypotheses + 1))
+    options = doc.options
+    shares = [progress_fraction(r, options.max_iterations, options.probe_levels) for r in seen
+              if r.stage in ("initialization", "optimize") and r.level]
+    assert np.all(np.diff(shares) >= 0) and 0 < shares[-1] <= 1
+    labels = [label for _, label in window.progress.plot.markers]
+    assert labels[:2] == ["h1", "h2"]
 
     # level slider: three styles, point count and stress of each level
     panel = window.level_panel
@@ -234,3 +245,8 @@ def test_a_new_pair_or_session_clears_the_last_run_display(qtbot, window, pair_f
     qtbot.waitUntil(lambda: not window.runner.busy, timeout=60000)
     assert window.open_session(tmp_path / "run.gmds")  # its result's views are recomputed, not its curve
     assert len(window.progress.plot.data[0]) == 0
+
+
+def test_axis_labels_read_as_numbers():
+    assert _tick(1640.0) == "1640" and _tick(12345.6) == "12346"  # iteration counts are not cut
+    assert _tick(10 ** -1.5) == "0.0316" and _tick(1.5) == "1.5"  # a log axis shows values, not exponents
