@@ -1,13 +1,15 @@
 """Multiresolution view (Fig. 11): per level, source samples, their start and result on the target.
 
 Styles: source samples white spheres, initialization green spheres, optimized result blue
-crosses. During a run the current level's samples and moving points are drawn live.
+crosses. During a run the current level's samples and moving points are drawn live. Each kind
+has its own toggle and all share a size; once a run is done the initialization spheres (which
+would hide the crosses) are off and the markers drawn smaller, so the colour modes show through.
 """
 
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QCheckBox, QLabel, QSlider, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QCheckBox, QHBoxLayout, QLabel, QSlider, QVBoxLayout, QWidget
 
 from gmds_core import LevelRecord
 
@@ -15,12 +17,20 @@ from ..model.document import Document
 from .mesh_view import MeshView
 from .palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 
-__all__ = ["CROSS_SIZE", "SAMPLE_SIZE", "LevelPanel"]
+__all__ = ["CROSS_SIZE", "MARKER_KINDS", "RESULT_MARKER_SCALE", "SAMPLE_SIZE", "LevelPanel"]
 
 #: half arm of the result crosses, as a share of the mesh diagonal
 CROSS_SIZE = 0.022
 #: diameter in pixels of the sample and initialization spheres
 SAMPLE_SIZE = 15
+#: the overlays of a level: (name, view, symbol, what they are, colour as HTML)
+MARKER_KINDS = (
+    ("samples", "source", "&#9679;", "source samples", "#fff"),
+    ("initial", "target", "&#9679;", "initialization", "#1ad933"),
+    ("result", "target", "&#10010;", "optimized", "#4d7dff"),
+)
+#: marker size (per cent of the sizes above) once a run is done: quieter than while it runs
+RESULT_MARKER_SCALE = 60
 
 
 class LevelPanel(QWidget):
@@ -45,18 +55,38 @@ class LevelPanel(QWidget):
         self.label = QLabel("no result yet")
         self.label.setWordWrap(True)
         self.label.setMinimumHeight(4 * self.label.fontMetrics().height())
-        legend = QLabel(
-            "<span style='color:#fff'>&#9679; source samples</span> &nbsp; "
-            "<span style='color:#1ad933'>&#9679; initialization</span> &nbsp; "
-            "<span style='color:#4d7dff'>&#10010; optimized</span>"
-        )
-        legend.setStyleSheet("background: #262a33; padding: 4px;")
+        # one toggle a marker kind, in its colour: the legend is the switch
+        self.kind_boxes: dict[str, QCheckBox] = {}
+        legend = QWidget()
+        row = QHBoxLayout(legend)
+        row.setContentsMargins(4, 2, 4, 2)
+        for name, _view, symbol, words, colour in MARKER_KINDS:
+            box = QCheckBox()
+            box.setChecked(True)
+            box.setToolTip(f"show the markers of the {words}")
+            row.addWidget(box)
+            label = QLabel(f"<span style='color:{colour}'>{symbol} {words}</span>")
+            label.setStyleSheet("background: #262a33; padding: 2px 4px;")  # the views' background
+            row.addWidget(label)
+            self.kind_boxes[name] = box
+            box.toggled.connect(self._on_marker_choice)
+        row.addStretch(1)
+        self.size_slider = QSlider(Qt.Orientation.Horizontal)
+        self.size_slider.setRange(20, 200)
+        self.size_slider.setValue(100)
+        self.size_slider.setToolTip("Marker size (per cent)")
+        size_row = QHBoxLayout()
+        size_row.addWidget(QLabel("marker size"))
+        size_row.addWidget(self.size_slider, 1)
         layout = QVBoxLayout(self)
         for widget in (self.show_box, self.slider, self.label, legend):
             layout.addWidget(widget)
+        layout.addLayout(size_row)
         layout.addStretch(1)
         self.slider.valueChanged.connect(self.redraw)
         self.show_box.toggled.connect(self.redraw)
+        self.size_slider.valueChanged.connect(self._on_marker_choice)
+        self._markers_chosen = False  # the user's marker choice outlives runs
         document.result_changed.connect(self._on_result_changed)
         document.live_changed.connect(self._on_live)
         document.mesh_changed.connect(lambda _role: self.redraw())
@@ -79,7 +109,26 @@ class LevelPanel(QWidget):
         """Select the previous (-1) or next (+1) level."""
         self.set_level(self.level() + delta)
 
+    def shown(self, kind: str) -> bool:
+        """Whether the markers of ``kind`` (a name of :data:`MARKER_KINDS`) are drawn."""
+        return self.show_box.isChecked() and self.kind_boxes[kind].isChecked()
+
+    def _scale(self) -> float:
+        return self.size_slider.value() / 100.0
+
+    def _on_marker_choice(self) -> None:
+        self._markers_chosen = True
+        self.redraw()
+
     def _on_result_changed(self) -> None:
+        if self._doc.result is not None and not self._doc.result_partial and not self._markers_chosen:
+            # a finished run: quieter markers, without the starts that hide the result's crosses
+            for widget in (self.kind_boxes["initial"], self.size_slider):
+                widget.blockSignals(True)
+            self.kind_boxes["initial"].setChecked(False)
+            self.size_slider.setValue(RESULT_MARKER_SCALE)
+            for widget in (self.kind_boxes["initial"], self.size_slider):
+                widget.blockSignals(False)
         count = len(self.levels)
         self.slider.blockSignals(True)
         self.slider.setRange(1, max(count, 1))
@@ -116,24 +165,19 @@ class LevelPanel(QWidget):
             f"stress {record.stress:.4g}, distortion {record.distortion:.4g}, "
             f"{record.iterations} iterations"
         )
-        if not self.show_box.isChecked():
-            self._clear()
-        else:
-            src_view, tgt_view = self._views["source"], self._views["target"]
-            src_view.set_overlay(
-                "samples", source.vertices[record.source_vertices], SAMPLE_RGB, size=SAMPLE_SIZE, render=False
-            )
-            tgt_view.set_overlay(
-                "initial", record.initial.to_cartesian(target), INITIAL_RGB, size=SAMPLE_SIZE, render=False
-            )
-            tgt_view.set_overlay(
-                "result",
-                record.final.to_cartesian(target),
-                RESULT_RGB,
-                style="crosses",
-                size=CROSS_SIZE,
-                render=False,
-            )
+        scale = self._scale()
+        markers = {
+            "samples": (source.vertices[record.source_vertices], SAMPLE_RGB, "spheres", SAMPLE_SIZE * scale),
+            "initial": (record.initial.to_cartesian(target), INITIAL_RGB, "spheres", SAMPLE_SIZE * scale),
+            "result": (record.final.to_cartesian(target), RESULT_RGB, "crosses", CROSS_SIZE * scale),
+        }
+        for name, role, *_legend in MARKER_KINDS:
+            view = self._views[role]
+            if self.shown(name):
+                positions, colour, style, size = markers[name]
+                view.set_overlay(name, positions, colour, style=style, size=size, render=False)
+            else:
+                view.remove_overlay(name, render=False)
         for view in self._views.values():
             view.render()
 
@@ -147,9 +191,12 @@ class LevelPanel(QWidget):
             f"iteration {report.iteration}, stress {report.stress:.4g}"
         )
         self._views["target"].remove_overlay("initial", render=False)
-        self._views["source"].set_overlay(
-            "samples", source.vertices[report.source_vertices], SAMPLE_RGB, size=SAMPLE_SIZE
-        )
-        self._views["target"].set_overlay(
-            "result", report.points.to_cartesian(target), RESULT_RGB, style="crosses", size=CROSS_SIZE
-        )
+        scale = self._scale()
+        if self.shown("samples"):
+            self._views["source"].set_overlay(
+                "samples", source.vertices[report.source_vertices], SAMPLE_RGB, size=SAMPLE_SIZE * scale
+            )
+        if self.shown("result"):
+            self._views["target"].set_overlay(
+                "result", report.points.to_cartesian(target), RESULT_RGB, style="crosses", size=CROSS_SIZE * scale
+            )

@@ -235,6 +235,9 @@ class MeshView(QWidget):
         if in_place:
             if style == "spheres":
                 overlay.poly.points = positions
+                if size != overlay.size:  # a new marker size
+                    self.plotter.actors[name].GetProperty().SetPointSize(size)
+                    overlay.size = size
             else:
                 overlay.poly.points = cross_segments(positions, size * self.scale).points
             if per_point:

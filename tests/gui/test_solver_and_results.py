@@ -10,6 +10,7 @@ import pytest
 from PySide6.QtCore import QPoint
 
 from app.panels.progress_panel import progress_fraction
+from app.views.level_view import RESULT_MARKER_SCALE
 from app.views.line_plot import _tick
 from app.views.palette import INITIAL_RGB, RESULT_RGB, SAMPLE_RGB
 from gmds_core import GMDSOptions
@@ -44,6 +45,10 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     # level slider: three styles, point count and stress of each level
     panel = window.level_panel
     assert panel.slider.maximum() == 3 and panel.level() == 3
+    # after a run the markers are quieter: the starts (which hide the crosses) off, smaller markers
+    assert not panel.kind_boxes["initial"].isChecked() and panel.size_slider.value() == RESULT_MARKER_SCALE
+    assert not window.views["target"].has_overlay("initial") and window.views["target"].has_overlay("result")
+    panel.kind_boxes["initial"].setChecked(True)  # the user's choice, kept from here on
     for level in (1, 2, 3):
         panel.set_level(level)
         record = corr.levels[level - 1]
@@ -61,6 +66,9 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     window.actions["show_levels"].trigger()
     assert not window.views["target"].has_overlay("result")
     window.actions["show_levels"].trigger()
+    panel.kind_boxes["result"].setChecked(False)  # one kind off, the others stay
+    assert not window.views["target"].has_overlay("result") and window.views["target"].has_overlay("initial")
+    panel.kind_boxes["result"].setChecked(True)
 
     # patches: one colour per point on both surfaces
     window.set_colour_mode("patches")
