@@ -32,6 +32,11 @@ COLOUR_MODES = {
 
 #: how strongly the mask tint covers the surface colour
 MASK_ALPHA = 0.7
+#: colour map of the scalar modes: light for small values (readable on the dark background), red for large
+SCALAR_CMAP = "YlOrRd"
+#: the scalar modes and the top of their colour range (over sqrt(area)), until the user sets it
+DEFAULT_RANGES = {"distortion": 0.1, "error": 0.1}
+_BAR_TITLES = {"distortion": "distortion", "error": "error"}
 
 
 def tinted(rgb: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
@@ -67,9 +72,19 @@ class CorrespondenceView(QObject):
         self._dense_tree: cKDTree | None = None
         #: gives the "texture" mode its colours (a TextureView); set by the window
         self.texture = None
+        #: top of the colour range of each scalar mode (fixed, so two results compare by colour)
+        self.ranges = dict(DEFAULT_RANGES)
         document.mesh_changed.connect(lambda _role: self.refresh())
         document.result_changed.connect(self.refresh)
         document.mask_changed.connect(self._on_mask_changed)
+
+    def set_range(self, mode: str, top: float) -> None:
+        """The colour range of a scalar mode (:data:`DEFAULT_RANGES`) becomes ``0 .. top``."""
+        if mode not in self.ranges or not top > 0:
+            raise ValueError(f"a colour range is a positive top for one of {', '.join(self.ranges)}, not {mode} {top}")
+        self.ranges[mode] = float(top)
+        if self.mode == mode:
+            self.refresh()
 
     def set_mode(self, mode: str) -> None:
         """Switch the colour mode (see :data:`COLOUR_MODES`)."""
@@ -116,21 +131,20 @@ class CorrespondenceView(QObject):
                 "source": np.round(carried).astype(np.uint8),
                 "target": target_rgb,
             }, "target coordinates carried to the source"
+        top = self.ranges[self.mode]
         if self.mode == "distortion":
-            rgb, lo, hi = scalar_colours(analysis.distortion, cmap="viridis")
+            rgb, _, _ = scalar_colours(analysis.distortion, 0.0, top, cmap=SCALAR_CMAP)
             return {
                 "source": rgb[src_lab],
                 "target": rgb[tgt_lab],
-            }, f"per-point distortion / sqrt(area): {lo:.3g} (dark) .. {hi:.3g} (yellow)"
+            }, f"per-point distortion / sqrt(area), colour bar 0 .. {top:.3g}"
         if analysis.errors is None:
             self.message.emit("error view: choose a ground truth (Solve > Ground truth)")
             return plain, ""
-        hi = max(float(np.quantile(analysis.errors, 0.95)), 1e-3)
-        mean = analysis.error_report.mean
-        legend = f"geodesic error / sqrt(area): 0 (dark) .. {hi:.3g} (bright); mean {mean:.4f}"
+        legend = f"geodesic error / sqrt(area), colour bar 0 .. {top:.3g}; mean {analysis.error_report.mean:.4f}"
         if not analysis.errors_at_samples:
-            return self._template_error_colours(analysis, hi), legend + " at the template points (grey: none)"
-        rgb, lo, hi = scalar_colours(analysis.errors, 0.0, hi, cmap="inferno")
+            return self._template_error_colours(analysis, top), legend + " at the template points (grey: none)"
+        rgb, _, _ = scalar_colours(analysis.errors, 0.0, top, cmap=SCALAR_CMAP)
         return {
             "source": rgb[src_lab],
             "target": rgb[tgt_lab],
@@ -147,7 +161,7 @@ class CorrespondenceView(QObject):
         for role, vertices in (("source", report.source_vertices), ("target", truth.target_vertices)):
             values = np.full(self._doc.mesh(role).n_vertices, np.nan)
             np.fmax.at(values, vertices, analysis.errors)
-            colours[role] = scalar_colours(values, 0.0, hi, cmap="inferno")[0]
+            colours[role] = scalar_colours(values, 0.0, hi, cmap=SCALAR_CMAP)[0]
         return colours
 
     def refresh(self) -> None:
@@ -161,8 +175,11 @@ class CorrespondenceView(QObject):
         base, legend = self._mode_colours()
         self._base = base
         self._dense_positions = self._dense_tree = None
+        scalar = self.mode in self.ranges and legend != ""
         for role, view in self._views.items():
             view.set_text("legend", legend if role == "target" else "", "lower_left", 9)
+            view.set_colour_bar(_BAR_TITLES[self.mode] if scalar and role == "target" else None, SCALAR_CMAP,
+                                0.0, self.ranges.get(self.mode, 1.0))
             view.set_colours(self._shown(role))
 
     def _shown(self, role: str) -> np.ndarray:

@@ -127,6 +127,8 @@ class MeshView(QWidget):
                 specular=0.15,
                 specular_power=20,
             )
+            # pyvista draws facets flat unless asked; the vertex normals are there for smooth shading
+            self._surface.prop.interpolation = "gouraud"
             self._rgb = self.poly.point_data["rgb"]  # a view on the VTK array: writes go straight in
             self._tree = cKDTree(mesh.vertices)
             self._locator.SetDataSet(self.poly)
@@ -314,6 +316,37 @@ class MeshView(QWidget):
         if overlay is None or overlay.poly is None:
             return np.zeros((0, 3))
         return overlay.centres.copy()
+
+    def set_colour_bar(self, title: str | None, cmap: str = "YlOrRd", vmin: float = 0.0, vmax: float = 1.0) -> None:
+        """A vertical colour bar at the right of the view for ``vmin .. vmax`` in ``cmap``; None removes it."""
+        self.plotter.remove_actor("colour_bar", render=False)
+        if title is None:
+            return
+        from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
+
+        table = pv.LookupTable(cmap=cmap)
+        table.scalar_range = (vmin, vmax)
+        bar = vtkScalarBarActor()
+        bar.SetLookupTable(table)
+        bar.SetTitle(title)
+        bar.SetNumberOfLabels(5)
+        bar.SetLabelFormat("%.3g")
+        bar.SetVerticalTitleSeparation(8)  # the title clear of the top label
+        bar.SetMaximumWidthInPixels(70)
+        bar.GetPositionCoordinate().SetValue(0.88, 0.1)
+        bar.SetWidth(0.1)
+        bar.SetHeight(0.6)
+        for text in (bar.GetTitleTextProperty(), bar.GetLabelTextProperty()):
+            text.SetColor(1.0, 1.0, 1.0)
+            text.SetFontSize(12)
+            text.ItalicOff()
+            text.ShadowOff()
+        self.plotter.add_actor(bar, name="colour_bar", reset_camera=False, render=False)
+
+    def colour_bar_range(self) -> tuple[float, float] | None:
+        """The range of the colour bar shown, or None."""
+        bar = self.plotter.actors.get("colour_bar")
+        return None if bar is None else tuple(bar.GetLookupTable().GetRange())
 
     def set_text(self, name: str, text: str, position: str = "lower_left", size: int = 10) -> None:
         """A line of text in a corner of the view (empty text removes it)."""

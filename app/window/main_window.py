@@ -16,6 +16,7 @@ from PySide6.QtWidgets import (
     QCheckBox,
     QComboBox,
     QDockWidget,
+    QDoubleSpinBox,
     QLabel,
     QMainWindow,
     QMenu,
@@ -162,6 +163,8 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self._build_menus()
         self.brush_slider = QSlider(Qt.Orientation.Horizontal)
         self.mode_combo = QComboBox()
+        #: top of the colour bar of the distortion and error modes (fixed, so results compare by colour)
+        self.range_box = QDoubleSpinBox()
         self.link_box = QCheckBox("link cameras")
         self._build_toolbar()
         self.status_meshes, self.status_edits, self.status_tool = QLabel(), QLabel(), QLabel()
@@ -266,6 +269,14 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
             lambda i: self.set_colour_mode(self.mode_combo.itemData(i))
         )
         tools.addWidget(self.mode_combo)
+        self.range_box.setRange(0.001, 1.0)
+        self.range_box.setDecimals(3)
+        self.range_box.setSingleStep(0.01)
+        self.range_box.setPrefix("0 .. ")
+        self.range_box.setToolTip("Colour bar range of the distortion and error modes (over sqrt(area))")
+        self.range_box.setEnabled(False)
+        self.range_box.valueChanged.connect(self._on_range_changed)
+        tools.addWidget(self.range_box)
         self.link_box.setChecked(True)
         self.link_box.toggled.connect(self.camera_link.set_linked)
         self.link_box.toggled.connect(self.actions["link_cameras"].setChecked)
@@ -461,9 +472,18 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self.job_ended.emit(self._last_outcome)
 
     # ----------------------------------------------------------- view modes
+    def _on_range_changed(self, top: float) -> None:
+        if self.colours.mode in self.colours.ranges:
+            self.colours.set_range(self.colours.mode, top)
+
     def set_colour_mode(self, mode: str) -> None:
         """Colour both surfaces by shape, patches, dense map, distortion or error."""
         self.colours.set_mode(mode)
+        self.range_box.setEnabled(mode in self.colours.ranges)
+        if mode in self.colours.ranges:
+            self.range_box.blockSignals(True)
+            self.range_box.setValue(self.colours.ranges[mode])
+            self.range_box.blockSignals(False)
         self.calculus.blend.redraw()
         self.actions[f"mode_{mode}"].setChecked(True)
         index = self.mode_combo.findData(mode)

@@ -94,13 +94,19 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     window.set_colour_mode("distortion")
     assert "distortion" in window.views["target"].plotter.actors["legend"].GetText(0)
     assert np.isfinite(analysis.distortion).all()
-    worst = int(np.argmax(analysis.distortion))
-    colours = window.views["source"].colours()
-    assert colours[corr.source_vertices[worst]][0] > 200  # the most distorted patch is yellow (viridis top)
+    # a colour bar with a fixed range (results compare by colour), light for small values, settable
+    assert window.views["target"].colour_bar_range() == (0.0, 0.1) and window.range_box.isEnabled()
+    best, worst = (corr.source_vertices[int(f(analysis.distortion))] for f in (np.argmin, np.argmax))
+    colours = window.views["source"].colours().astype(int)
+    assert colours[best].sum() > colours[worst].sum()  # the least distorted patch is the lightest
+    window.range_box.setValue(0.5 * float(analysis.distortion.max()))
+    assert window.views["target"].colour_bar_range()[1] == pytest.approx(window.range_box.value())
+    assert tuple(window.views["source"].colours()[worst]) == (128, 0, 38)  # past the top: the darkest red
 
     # error against the (identity) ground truth: colour map, summary and curve
     assert str(doc.truth_spec) == "identity" and analysis.errors is not None
     window.set_colour_mode("error")
+    assert window.views["target"].colour_bar_range() == (0.0, 0.1)  # the error's own range
     assert "mean geodesic error" in window.accuracy.summary.text()
     t, share = window.accuracy.plot.data
     assert t[0] == 0 and np.all(np.diff(share) >= 0) and share[-1] > 0.5
