@@ -208,6 +208,11 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
             dock.setWidget(widget)
             self.addDockWidget(where, dock)
             docks[title] = dock
+        # the left column's panels share one place as tabs: stacked they made the window 1,028 px tall
+        left = [docks[title] for title in ("Parameters", "Multiresolution levels", "Accuracy")]
+        for dock in left[1:]:
+            self.tabifyDockWidget(left[0], dock)
+        left[0].raise_()
         calculus = [docks[title] for title, _w, _a in self.calculus.docks()]
         for dock in calculus[1:]:
             self.tabifyDockWidget(calculus[0], dock)
@@ -261,14 +266,23 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         tools.addWidget(self.brush_slider)
         tools.addAction(self.actions["fill_mask"])
         tools.addAction(self.actions["clear_mask"])
-        tools.addSeparator()
-        tools.addWidget(QLabel(" colour by "))
+        # the essential actions on the first row, always in sight (not in an overflow menu)
+        run = QToolBar("Run")
+        run.setObjectName("run")
+        self.addToolBar(run)
+        for name in ("run", "cancel", "undo", "redo"):
+            run.addAction(self.actions[name])
+        self.addToolBarBreak()
+        view = QToolBar("View")
+        view.setObjectName("view")
+        self.addToolBar(view)
+        view.addWidget(QLabel(" colour by "))
         for mode, text in COLOUR_MODES.items():
             self.mode_combo.addItem(text, mode)
         self.mode_combo.currentIndexChanged.connect(
             lambda i: self.set_colour_mode(self.mode_combo.itemData(i))
         )
-        tools.addWidget(self.mode_combo)
+        view.addWidget(self.mode_combo)
         self.range_box.setRange(0.001, 1.0)
         self.range_box.setDecimals(3)
         self.range_box.setSingleStep(0.01)
@@ -276,16 +290,13 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self.range_box.setToolTip("Colour bar range of the distortion and error modes (over sqrt(area))")
         self.range_box.setEnabled(False)
         self.range_box.valueChanged.connect(self._on_range_changed)
-        tools.addWidget(self.range_box)
+        view.addWidget(self.range_box)
         self.link_box.setChecked(True)
         self.link_box.toggled.connect(self.camera_link.set_linked)
         self.link_box.toggled.connect(self.actions["link_cameras"].setChecked)
         self.actions["link_cameras"].setChecked(True)
         self.actions["link_cameras"].toggled.connect(self.link_box.setChecked)
-        tools.addWidget(self.link_box)
-        tools.addSeparator()
-        for name in ("run", "cancel", "undo", "redo"):
-            tools.addAction(self.actions[name])
+        view.addWidget(self.link_box)
         self.addToolBar(self.calculus.toolbar())
 
     def _build_status_bar(self) -> None:
