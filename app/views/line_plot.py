@@ -87,7 +87,7 @@ class LinePlot(QWidget):
         painter = QPainter(self)
         painter.setRenderHint(QPainter.RenderHint.Antialiasing)
         painter.fillRect(self.rect(), QColor(30, 33, 40))
-        area = QRectF(self.rect()).adjusted(52, 22, -12, -30)
+        area = QRectF(self.rect()).adjusted(60, 22, -12, -30)
         painter.setPen(QColor(220, 220, 220))
         painter.drawText(QRectF(0, 2, self.width(), 18), Qt.AlignmentFlag.AlignHCenter, self.title)
         painter.drawText(
@@ -122,8 +122,8 @@ class LinePlot(QWidget):
         painter.setPen(QColor(180, 180, 190))
         # the log axis is labelled with the values, not their exponents (0.032, not 1e-1.5)
         fmt = (lambda v: _tick(10.0**v)) if self.log_y else _tick
-        painter.drawText(QRectF(0, area.top() - 6, 50, 14), Qt.AlignmentFlag.AlignRight, fmt(y1))
-        painter.drawText(QRectF(0, area.bottom() - 8, 50, 14), Qt.AlignmentFlag.AlignRight, fmt(y0))
+        painter.drawText(QRectF(0, area.top() - 6, 58, 14), Qt.AlignmentFlag.AlignRight, fmt(y1))
+        painter.drawText(QRectF(0, area.bottom() - 8, 58, 14), Qt.AlignmentFlag.AlignRight, fmt(y0))
         painter.drawText(
             QRectF(area.left() - 30, area.bottom() + 1, 60, 14), Qt.AlignmentFlag.AlignHCenter, _tick(x0)
         )
@@ -159,7 +159,9 @@ class LinePlot(QWidget):
 
 
 def _tick(value: float) -> str:
-    """An axis label: whole numbers as they are (1640), others with three significant digits."""
+    """An axis label: whole numbers as they are (1640), others with three significant digits (two under 0.001)."""
     if abs(value) >= 1 and float(value).is_integer() or abs(value) >= 1000:
         return f"{value:.0f}"
+    if 0 < abs(value) < 1e-3:
+        return f"{value:.1e}"  # 8.7e-05: short enough for the margin beside the axis title
     return f"{value:.3g}"

@@ -286,6 +286,7 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self.range_box.setRange(0.001, 1.0)
         self.range_box.setDecimals(3)
         self.range_box.setSingleStep(0.01)
+        self.range_box.setValue(self.colours.ranges["error"])  # what the scalar modes start with
         self.range_box.setPrefix("0 .. ")
         self.range_box.setToolTip("Colour bar range of the distortion and error modes (over sqrt(area))")
         self.range_box.setEnabled(False)

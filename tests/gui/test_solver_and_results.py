@@ -264,3 +264,4 @@ def test_a_new_pair_or_session_clears_the_last_run_display(qtbot, window, pair_f
 def test_axis_labels_read_as_numbers():
     assert _tick(1640.0) == "1640" and _tick(12345.6) == "12346"  # iteration counts are not cut
     assert _tick(10 ** -1.5) == "0.0316" and _tick(1.5) == "1.5"  # a log axis shows values, not exponents
+    assert _tick(8.71e-05) == "8.7e-05"  # small values fit the margin
