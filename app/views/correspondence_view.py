@@ -36,7 +36,6 @@ MASK_ALPHA = 0.7
 SCALAR_CMAP = "YlOrRd"
 #: the scalar modes and the top of their colour range (over sqrt(area)), until the user sets it
 DEFAULT_RANGES = {"distortion": 0.1, "error": 0.1}
-_BAR_TITLES = {"distortion": "distortion", "error": "error"}
 
 
 def tinted(rgb: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
@@ -178,7 +177,7 @@ class CorrespondenceView(QObject):
         scalar = self.mode in self.ranges and legend != ""
         for role, view in self._views.items():
             view.set_text("legend", legend if role == "target" else "", "lower_left", 9)
-            view.set_colour_bar(_BAR_TITLES[self.mode] if scalar and role == "target" else None, SCALAR_CMAP,
+            view.set_colour_bar(self.mode if scalar and role == "target" else None, SCALAR_CMAP,
                                 0.0, self.ranges.get(self.mode, 1.0))
             view.set_colours(self._shown(role))
 
