@@ -29,8 +29,9 @@ from gmds_core.calculus.blending import Blend, blend_pair
 from gmds_core.io.texture_images import read_texture, vertex_texture_colors
 
 from ..model.document import Document
+from ..views.palette import to_rgb8
 from ..views.shape_display import ShapeDisplay
-from ..views.texture_view import TextureView, to_rgb8
+from ..views.texture_view import TextureView
 
 __all__ = ["LAMBDA_RANGE", "BlendPanel"]
 

@@ -16,7 +16,7 @@ from gmds_core.io.texture_images import vertex_texture_colors
 from gmds_core.sequence.local import PaintedFrame
 
 from ..views.mesh_view import MeshView
-from ..views.texture_view import to_rgb8
+from ..views.palette import to_rgb8
 from .sequence_run_form import SequenceRunForm
 
 __all__ = ["SequencePanel"]

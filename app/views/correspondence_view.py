@@ -16,7 +16,15 @@ from gmds_core import GMDSError, carry_values
 
 from ..model.document import Document
 from .mesh_view import MeshView
-from .palette import HOVER_RGB, MASK_RGB, SURFACE_RGB, coordinate_colours, distinct_colours, scalar_colours
+from .palette import (
+    HOVER_RGB,
+    MASK_RGB,
+    SURFACE_RGB,
+    coordinate_colours,
+    distinct_colours,
+    scalar_colours,
+    to_rgb8,
+)
 
 __all__ = ["COLOUR_MODES", "CorrespondenceView", "tinted"]
 
@@ -71,6 +79,8 @@ class CorrespondenceView(QObject):
         self._dense_tree: cKDTree | None = None
         #: gives the "texture" mode its colours (a TextureView); set by the window
         self.texture = None
+        #: what the views draw as textures in the "texture" mode: role -> Painted (mesh with UVs, image)
+        self._textures: dict = {}
         #: top of the colour range of each scalar mode (fixed, so two results compare by colour)
         self.ranges = dict(DEFAULT_RANGES)
         document.mesh_changed.connect(lambda _role: self.refresh())
@@ -113,10 +123,14 @@ class CorrespondenceView(QObject):
             if self.texture is None:
                 return plain, ""
             try:
-                return self.texture.colours()
+                painted, legend = self.texture.shown()
             except GMDSError as exc:
                 self.message.emit(f"texture: {exc}")
                 return plain, ""
+            # an image is drawn through the UVs, untinted (white); coordinate colours are vertex colours
+            self._textures = {role: p for role, p in painted.items() if p.image is not None}
+            return {role: np.full_like(plain[role], 255) if p.image is not None else to_rgb8(p.colours)
+                    for role, p in painted.items()}, legend
         n = len(result.source_vertices)
         src_lab, tgt_lab = analysis.source_labels, analysis.target_labels
         if self.mode == "patches":
@@ -171,6 +185,7 @@ class CorrespondenceView(QObject):
                     self._base[role] = self._plain(role)
                     view.set_colours(self._shown(role))
             return
+        self._textures = {}
         base, legend = self._mode_colours()
         self._base = base
         self._dense_positions = self._dense_tree = None
@@ -180,6 +195,8 @@ class CorrespondenceView(QObject):
             view.set_colour_bar(self.mode if scalar and role == "target" else None, SCALAR_CMAP,
                                 0.0, self.ranges.get(self.mode, 1.0))
             view.set_colours(self._shown(role))
+            painted = self._textures.get(role)
+            view.set_texture(None if painted is None else painted.mesh, None if painted is None else painted.image)
 
     def _shown(self, role: str) -> np.ndarray:
         base = self._base[role]

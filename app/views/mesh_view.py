@@ -23,7 +23,7 @@ from vtkmodules.vtkCommonDataModel import vtkStaticCellLocator
 from gmds_core import TriMesh
 
 from .palette import BACKGROUND
-from .polydata import cross_segments, mesh_polydata, vertex_normals
+from .polydata import cross_segments, mesh_polydata, textured_polydata, vertex_normals
 
 __all__ = ["OVERLAY_LIFT", "MeshView", "Overlay"]
 
@@ -90,6 +90,9 @@ class MeshView(QWidget):
         self.poly: pv.PolyData | None = None
         self._rgb: np.ndarray | None = None
         self._surface = None
+        #: the surface split along its UV seams while a texture image is drawn, and each point's vertex
+        self._textured: pv.PolyData | None = None
+        self._corner_vertex: np.ndarray | None = None
         self._tree: cKDTree | None = None
         self._locator = vtkStaticCellLocator()
         self._left_down = False
@@ -112,6 +115,8 @@ class MeshView(QWidget):
         for name in list(self._overlays):
             self.remove_overlay(name)
         self.plotter.remove_actor("surface", render=False)
+        self.plotter.remove_actor("textured", render=False)
+        self._textured = self._corner_vertex = None
         self.mesh, self.poly, self._rgb, self._surface, self._tree = mesh, None, None, None, None
         self._title = title
         if mesh is not None:
@@ -153,7 +158,56 @@ class MeshView(QWidget):
         else:
             self._rgb[ids] = rgb
         self.poly.GetPointData().GetArray("rgb").Modified()
+        if self._textured is not None:  # the colours tint the image (white leaves it as it is)
+            self._textured.point_data["rgb"][:] = self._rgb[self._corner_vertex]
+            self._textured.GetPointData().GetArray("rgb").Modified()
         self.render()
+
+    def set_texture(self, mesh: TriMesh | None, image: np.ndarray | None = None) -> None:
+        """Draw the surface with a texture image through ``mesh``'s UVs; None goes back to vertex colours.
+
+        The surface colours (:meth:`set_colours`) multiply the image, so white shows it as it is
+        and a tint (the mask) stays visible; picking is unchanged.
+
+        Parameters
+        ----------
+        mesh : TriMesh or None
+            The shown mesh's vertices and faces with ``uv`` and ``face_uv`` (its own or carried ones).
+        image : (H, W, 3) float in [0, 1] or uint8
+        """
+        self.plotter.remove_actor("textured", render=False)
+        self._textured = self._corner_vertex = None
+        if self._surface is not None:
+            self._surface.SetVisibility(True)
+        if mesh is None or self.mesh is None:
+            self.render()
+            return
+        if (mesh.n_vertices, mesh.n_faces) != (self.mesh.n_vertices, self.mesh.n_faces):
+            raise ValueError(f"a texture on {mesh.n_vertices} vertices and {mesh.n_faces} faces for a view of "
+                             f"{self.mesh.n_vertices} and {self.mesh.n_faces}")
+        pixels = np.asarray(image)
+        if pixels.dtype != np.uint8:
+            pixels = np.clip(np.rint(pixels * 255.0), 0, 255).astype(np.uint8)
+        self._textured, self._corner_vertex = textured_polydata(mesh, self.positions())
+        self._textured.point_data["rgb"][:] = self._rgb[self._corner_vertex]
+        actor = self.plotter.add_mesh(
+            self._textured, texture=pv.Texture(pixels), scalars="rgb", rgb=True, name="textured",
+            pickable=False, show_scalar_bar=False, reset_camera=False, render=False, specular=0.15, specular_power=20,
+        )
+        actor.prop.interpolation = "gouraud"
+        self._surface.SetVisibility(False)
+        self.render()
+
+    def drawn_texture(self) -> tuple[np.ndarray, tuple[int, int]] | None:
+        """What the textured surface draws: its texture coordinates (K, 2) and the image's (width, height).
+
+        None while the surface shows vertex colours.
+        """
+        actor = self.plotter.actors.get("textured")
+        if actor is None or self._textured is None:
+            return None
+        width, height = actor.texture.dimensions[:2]
+        return np.array(self._textured.active_texture_coordinates), (width, height)
 
     def set_positions(self, vertices: np.ndarray | None = None, title: str | None = None) -> None:
         """Move the surface's vertices in place (a blend, an ensemble shape); None restores the mesh.
@@ -174,6 +228,10 @@ class MeshView(QWidget):
         self.poly.points = np.array(shown, dtype=np.float64)
         self.poly.point_data["Normals"][:] = vertex_normals(replace(self.mesh, vertices=shown))
         self.poly.GetPointData().GetArray("Normals").Modified()
+        if self._textured is not None:
+            self._textured.points = self.poly.points[self._corner_vertex]
+            self._textured.point_data["Normals"][:] = self.poly.point_data["Normals"][self._corner_vertex]
+            self._textured.GetPointData().GetArray("Normals").Modified()
         self._tree = cKDTree(shown)
         self._locator.SetDataSet(self.poly)
         self._locator.BuildLocator()

@@ -17,6 +17,7 @@ __all__ = [
     "coordinate_colours",
     "distinct_colours",
     "scalar_colours",
+    "to_rgb8",
 ]
 
 #: view background (dark, so white sample glyphs and pale patches stand out)
@@ -30,6 +31,11 @@ SAMPLE_RGB = (1.0, 1.0, 1.0)
 INITIAL_RGB = (0.1, 0.85, 0.2)
 RESULT_RGB = (0.2, 0.45, 1.0)
 HOVER_RGB = (1.0, 0.0, 1.0)
+
+
+def to_rgb8(colours: np.ndarray) -> np.ndarray:
+    """(M, 3) uint8 from colours in [0, 1]."""
+    return np.clip(np.rint(np.asarray(colours) * 255.0), 0, 255).astype(np.uint8)
 
 
 def distinct_colours(n: int) -> np.ndarray:

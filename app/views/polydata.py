@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pyvista as pv
 
 from gmds_core import TriMesh
 from gmds_core.mesh import vertex_normals as core_vertex_normals
 
-__all__ = ["cross_segments", "mesh_polydata", "vertex_normals"]
+__all__ = ["cross_segments", "mesh_polydata", "textured_polydata", "vertex_normals"]
 
 
 def vertex_normals(mesh: TriMesh) -> np.ndarray:
@@ -35,6 +37,42 @@ def mesh_polydata(mesh: TriMesh) -> pv.PolyData:
     poly.GetPointData().SetActiveNormals("Normals")
     poly.point_data["rgb"] = np.zeros((mesh.n_vertices, 3), dtype=np.uint8)
     return poly
+
+
+def textured_polydata(mesh: TriMesh, positions: np.ndarray | None = None) -> tuple[pv.PolyData, np.ndarray]:
+    """The mesh split along its UV seams, with texture coordinates, for drawing a texture image.
+
+    A vertex with several UVs (on a seam of the atlas) becomes one point per UV, so every
+    triangle samples the image from its own chart.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        With ``uv`` and ``face_uv``.
+    positions : (M, 3) float, optional
+        Vertex positions to draw instead of the mesh's (a blend on the same vertices).
+
+    Returns
+    -------
+    poly : pyvista.PolyData
+        K points, cell ``f`` is face ``f``; texture coordinates (K, 2), point arrays ``Normals``
+        (K, 3) float32 and ``rgb`` (K, 3) uint8 (white: the image unchanged).
+    corner_vertex : (K,) int
+        The mesh vertex of each point.
+    """
+    if not mesh.has_uv:
+        raise ValueError(f"{mesh.name} has no texture coordinates to draw a texture with")
+    corners = np.column_stack([mesh.faces.ravel(), mesh.face_uv.ravel()])
+    pairs, inverse = np.unique(corners, axis=0, return_inverse=True)
+    corner_vertex = pairs[:, 0]
+    shown = mesh.vertices if positions is None else positions
+    cells = np.hstack([np.full((mesh.n_faces, 1), 3, dtype=np.int64), inverse.reshape(-1, 3)]).ravel()
+    poly = pv.PolyData(np.asarray(shown, dtype=np.float64)[corner_vertex], cells)
+    poly.active_texture_coordinates = np.asarray(mesh.uv, dtype=np.float32)[pairs[:, 1]]
+    poly.point_data["Normals"] = vertex_normals(mesh if positions is None else replace(mesh, vertices=shown))[corner_vertex]
+    poly.GetPointData().SetActiveNormals("Normals")
+    poly.point_data["rgb"] = np.full((len(pairs), 3), 255, dtype=np.uint8)
+    return poly, corner_vertex
 
 
 def cross_segments(centres: np.ndarray, size: float) -> pv.PolyData:

@@ -47,6 +47,7 @@ class ShapeDisplay(QObject):
         self.view.set_positions(vertices, title)
         self.view.set_overlays_visible(False)  # seeds and levels sit on the source's own positions
         if rgb is not None:
+            self.view.set_texture(None)  # a blend's colours are its own, per vertex
             self.view.set_colours(tinted(rgb, self._doc.mask))
         if owner != self.owner:
             self.owner = owner

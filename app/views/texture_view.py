@@ -2,10 +2,11 @@
 
 The texture lent is the target's own (UVs and image), a generated numbered grid or
 checkerboard (on the target's UVs, or a projection when it has none), or coordinate colours.
-Both views show it as vertex colours: the texture sampled at every face corner and averaged
-per vertex (``vertex_texture_colors``), so the view needs no second, UV-split copy of the mesh
-and picking keeps working. Pure numerics here are cheap (a few hundred ms at 20k vertices) and
-run on the GUI thread; the dense map itself comes from the worker's analysis.
+Both views draw it as a texture: the image through each mesh's UVs (the target's, and on the
+source the UVs carried through the dense map, as the exported OBJ has them), so a numbered
+grid stays readable to the cell. Coordinate colours have no image and stay vertex colours.
+Pure numerics here are cheap (a few hundred ms at 20k vertices) and run on the GUI thread;
+the dense map itself comes from the worker's analysis.
 """
 
 from __future__ import annotations
@@ -41,11 +42,6 @@ TEXTURE_KINDS = {
 }
 #: width and height of generated images (a 10 x 10 grid keeps its numbers readable)
 GENERATED_SIZE = 512
-
-
-def to_rgb8(colours: np.ndarray) -> np.ndarray:
-    """(M, 3) uint8 from colours in [0, 1]."""
-    return np.clip(np.rint(np.asarray(colours) * 255.0), 0, 255).astype(np.uint8)
 
 
 @dataclass(frozen=True, eq=False)
@@ -180,8 +176,8 @@ class TextureView(QObject):
             self._cache = (key, carry_texture(source, target, dense, self.kind))
         return self._cache[1]
 
-    def colours(self) -> tuple[dict[str, np.ndarray], str]:
-        """Colours of both views (uint8) and a legend line, for the "texture" colour mode."""
+    def shown(self) -> tuple[dict[str, Painted], str]:
+        """What both views draw in the "texture" colour mode, and a legend line."""
         pair = self.pair()
         legend = f"{TEXTURE_KINDS[pair.kind].lower()} of the target carried to the source"
-        return {"source": to_rgb8(pair.source.colours), "target": to_rgb8(pair.target.colours)}, legend
+        return {"source": pair.source, "target": pair.target}, legend

@@ -111,7 +111,8 @@ def projection_uv(mesh: TriMesh, kind: str = "planar") -> tuple[FloatArray, Inde
     kind : {"planar", "cylindrical"}
         ``planar``: the plane of the two longest axes, scaled into [0, 1] keeping the
         aspect ratio (front and back get the same texture). ``cylindrical``: u is the
-        angle about the longest axis, v the position along it; triangles across the cut
+        angle about the longest axis, v the position along it, growing towards the side of the
+        axis' largest coordinate (up, for a scan upright along y or z); triangles across the cut
         at angle pi get u beyond 1 (the texture repeats there), so no triangle spans
         more than two thirds of the image (only triangles around the axis come close).
 
@@ -129,6 +130,10 @@ def projection_uv(mesh: TriMesh, kind: str = "planar") -> tuple[FloatArray, Inde
         uv = (flat - (lo + hi) / 2) / extent + 0.5
         return uv, mesh.faces.copy()
     if kind == "cylindrical":
+        if axes[0][np.argmax(np.abs(axes[0]))] < 0:
+            # a half turn about the second axis: v grows towards the file's up (+y or +z for an
+            # upright scan), so a numbered grid reads upright; a turn keeps it unmirrored
+            local[:, [0, 2]] *= -1
         along = local[:, 0]
         span = float(along.max() - along.min()) or 1.0
         u = (np.arctan2(local[:, 2], local[:, 1]) / (2 * np.pi)) + 0.5

@@ -79,12 +79,17 @@ def window(qtbot, tmp_path, pair_files):
     gc.collect()
 
 
-def non_background_share(image: np.ndarray) -> float:
-    """Share of pixels that differ from the view background colour."""
+def non_background(image: np.ndarray) -> np.ndarray:
+    """(H, W) bool: pixels that differ from the view background colour (the drawn surface)."""
     from app.views.palette import BACKGROUND
 
     bg = np.array([int(BACKGROUND[i : i + 2], 16) for i in (1, 3, 5)])
-    return float(np.mean(np.abs(image.astype(int) - bg).sum(axis=2) > 30))
+    return np.abs(image.astype(int) - bg).sum(axis=2) > 30
+
+
+def non_background_share(image: np.ndarray) -> float:
+    """Share of pixels that differ from the view background colour."""
+    return float(np.mean(non_background(image)))
 
 
 def colour_share(image: np.ndarray, rgb, tolerance: int = 40) -> float:
