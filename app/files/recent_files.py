@@ -1,4 +1,4 @@
-"""The recent-files list, kept in QSettings as ``role|path`` entries."""
+"""The recent-files list, kept in QSettings as ``role|path`` entries, and the folder file dialogs start in."""
 
 from __future__ import annotations
 
@@ -9,6 +9,8 @@ from PySide6.QtCore import QObject, QSettings, Signal
 __all__ = ["RecentFiles"]
 
 KEY = "recent_files"
+#: the folder of the file last opened or saved through a dialog
+FOLDER_KEY = "dialogs/last_folder"
 
 
 class RecentFiles(QObject):
@@ -50,6 +52,16 @@ class RecentFiles(QObject):
         self._settings.setValue(KEY, [f"{k}|{p}" for k, p in kept[: self._limit]])
         self._settings.sync()
         self.changed.emit()
+
+    def folder(self) -> Path:
+        """Where file dialogs start: the folder last used in one (the working folder at first)."""
+        folder = Path(str(self._settings.value(FOLDER_KEY, "") or "."))
+        return folder if folder.is_dir() else Path(".")
+
+    def remember_folder(self, folder: str | Path) -> None:
+        """A file or folder was chosen in a dialog: the next dialog starts in ``folder``."""
+        self._settings.setValue(FOLDER_KEY, str(Path(folder).resolve()))
+        self._settings.sync()
 
     def clear(self) -> None:
         """Forget every entry."""

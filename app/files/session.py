@@ -12,6 +12,7 @@ import json
 import os
 import tempfile
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -21,6 +22,9 @@ from gmds_core import Correspondence, GMDSError, GMDSOptions, load_correspondenc
 from gmds_core.atomic import atomic_write
 
 from ..model.seeds import SeedPairs
+
+#: asked where a session's mesh went: (role, path it is not at) -> its new path, or None
+Locate = Callable[[str, Path], "Path | None"]
 
 __all__ = ["SESSION_SUFFIX", "Session", "read_session", "write_session"]
 
@@ -63,15 +67,19 @@ def _path_entry(path: Path | None, folder: Path) -> dict | None:
     return {"absolute": str(path), "relative": os.path.relpath(path, folder.resolve())}
 
 
-def _resolve(entry: dict | None, folder: Path, session: Path) -> Path | None:
+def _resolve(entry: dict | None, folder: Path, session: Path, role: str, locate: Locate | None) -> Path | None:
     if entry is None:
         return None
     for candidate in (Path(entry["absolute"]), folder / entry["relative"]):
         if candidate.is_file():
             return candidate
+    found = locate(role, Path(entry["absolute"])) if locate is not None else None
+    if found is not None:
+        return Path(found)
     raise GMDSError(
-        f"{session}: the mesh {entry['absolute']} it refers to is missing "
+        f"{session}: the {role} mesh {entry['absolute']} it refers to is missing "
         f"(also not at {folder / entry['relative']})"
+        + ("; choose Locate… to say where it went" if locate is not None else "")
     )
 
 
@@ -111,8 +119,14 @@ def write_session(path: str | os.PathLike, session: Session) -> None:
             np.savez_compressed(fh, **arrays)
 
 
-def read_session(path: str | os.PathLike) -> Session:
+def read_session(path: str | os.PathLike, locate: Locate | None = None) -> Session:
     """Read a session file.
+
+    Parameters
+    ----------
+    path : path-like
+    locate : callable (role, missing path) -> path or None, optional
+        Asked where a mesh went that is neither at its absolute nor at its relative place.
 
     Raises
     ------
@@ -159,8 +173,8 @@ def read_session(path: str | os.PathLike) -> Session:
             except GMDSError as exc:
                 raise GMDSError(f"{path}: damaged result in the session ({exc})") from None
     return Session(
-        source_path=_resolve(meta.get("source"), folder, path),
-        target_path=_resolve(meta.get("target"), folder, path),
+        source_path=_resolve(meta.get("source"), folder, path, "source", locate),
+        target_path=_resolve(meta.get("target"), folder, path, "target", locate),
         seeds=seeds,
         mask=arrays.get("mask"),
         options=opts,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QSpinBox, QWidget
 
 from gmds_core import GMDSError, GMDSOptions
@@ -16,7 +17,15 @@ GEODESIC_NAMES = {"fmm": "fast marching", "heat": "heat method"}
 
 
 class ParametersPanel(QWidget):
-    """A form for the main :class:`GMDSOptions` fields; the others keep their values."""
+    """A form for the main :class:`GMDSOptions` fields; the others keep their values.
+
+    Signals
+    -------
+    changed()
+        A field was edited (by the user or by :meth:`set_options`).
+    """
+
+    changed = Signal()
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -66,6 +75,13 @@ class ParametersPanel(QWidget):
         form.addRow("Global layout", self.commute)
         form.addRow("Basin escapes", self.escapes)
         form.addRow("Dense map", self.refine)
+        for spin in (self.samples, self.levels, self.iterations):
+            spin.valueChanged.connect(self.changed)
+        for combo in (self.optimizer, self.geodesics):
+            combo.currentIndexChanged.connect(self.changed)
+        self.p.currentTextChanged.connect(self.changed)
+        for box in (self.commute, self.escapes, self.refine):
+            box.toggled.connect(self.changed)
         self.set_options(self._base)
 
     def set_options(self, options: GMDSOptions) -> None:

@@ -82,10 +82,17 @@ class MaskBrush(QObject):
 
     def on_pressed(self, role: str, vertex: int, position: np.ndarray) -> None:
         """Start a stroke."""
+        if self.mode is not None and role != "source":
+            self.message.emit("the mask is painted on the source (left) view")
         if self.mode is None or role != "source" or self._doc.mask is None:
             return
         self._before = np.array(self._doc.mask)
         self._dab(position)
+
+    def on_missed(self, role: str) -> None:
+        """A left press off the surface while painting or erasing."""
+        if self.mode is not None:
+            self.message.emit(f"missed the {role} surface: press on the mesh itself to {self.mode}")
 
     def on_dragged(self, role: str, vertex: int, position: np.ndarray) -> None:
         """Continue a stroke."""

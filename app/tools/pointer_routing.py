@@ -45,6 +45,7 @@ class PointerRouting:
             view.pressed.connect(self.on_pressed)
             view.dragged.connect(self.on_dragged)
             view.released.connect(self.on_released)
+            view.missed.connect(self.on_missed)
             view.hovered.connect(self.on_hovered)
 
     def on_pressed(self, role: str, vertex: int, position) -> None:
@@ -61,6 +62,11 @@ class PointerRouting:
         """Left button up."""
         self.seed_tool.on_released(role)
         self.mask_brush.on_released(role)
+
+    def on_missed(self, role: str) -> None:
+        """Left button down off the surface: the active tool says so."""
+        self.seed_tool.on_missed(role)
+        self.mask_brush.on_missed(role)
 
     def on_hovered(self, role: str, vertex: int, position) -> None:
         """Mouse moved without a button."""

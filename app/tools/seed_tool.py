@@ -112,6 +112,22 @@ class SeedTool(QObject):
         self._undo.push(SeedEdit(self._doc, before, before.removed(index), f"delete seed {index + 1}"))
         return True
 
+    def cancel(self) -> bool:
+        """Escape: forget the source click waiting for its target, or drop the selection; False if neither."""
+        if self._doc.pending_source is not None:
+            self._doc.set_pending_source(None)
+            self.message.emit("seed cancelled: click a source point to start another")
+            return True
+        if self._doc.selected_seed is not None:
+            self._doc.select_seed(None)
+            return True
+        return False
+
+    def on_missed(self, role: str) -> None:
+        """A left press off the surface while the tool is active."""
+        if self.active:
+            self.message.emit(f"missed the {role} surface: click on the mesh itself")
+
     def clear(self) -> None:
         """Remove every seed pair (one undo step)."""
         self._doc.set_pending_source(None)

@@ -65,6 +65,8 @@ class MeshView(QWidget):
         The same while the left button moves over the surface (tool mode only).
     released(str)
         Left button released (tool mode only).
+    missed(str)
+        Role of a left press off the surface (tool mode only).
     hovered(str, int, object)
         Vertex (-1 off the surface) and position under a moving mouse with no button down.
     """
@@ -72,6 +74,7 @@ class MeshView(QWidget):
     pressed = Signal(str, int, object)
     dragged = Signal(str, int, object)
     released = Signal(str)
+    missed = Signal(str)
     hovered = Signal(str, int, object)
 
     def __init__(self, role: str, parent: QWidget | None = None) -> None:
@@ -489,7 +492,9 @@ class MeshView(QWidget):
                 return False
             self._left_down = True
             hit = self.pick(event.position().x(), event.position().y())
-            if hit is not None:
+            if hit is None:
+                self.missed.emit(self.role)
+            else:
                 self.pressed.emit(self.role, hit[0], hit[1])
             return True
         if kind == QEvent.Type.MouseMove:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtCore import QObject, Qt
-from PySide6.QtWidgets import QComboBox, QFileDialog, QLabel, QToolBar
+from PySide6.QtWidgets import QComboBox, QLabel, QToolBar
 
 from gmds_core import GMDSError, read_mesh
 from gmds_core.calculus.ensemble import corresponding_positions
@@ -30,6 +30,7 @@ from ..panels.ensemble_panel import EnsemblePanel
 from ..panels.sequence_panel import SequencePanel
 from ..views.shape_display import ShapeDisplay
 from ..views.texture_view import TEXTURE_KINDS, TextureView, paint
+from .file_dialogs import ask_folder, ask_open_paths, ask_save_path
 from .menus import SEPARATOR, ActionSpec
 
 __all__ = ["CALCULUS_ACTIONS", "CALCULUS_MENU", "Calculus"]
@@ -416,8 +417,8 @@ class Calculus(QObject):
         return self._export("Cannot export the ensemble shape", path, write)
 
     def _ask_add_files(self) -> None:
-        paths, _ = QFileDialog.getOpenFileNames(
-            self.w, "Add meshes in the source's vertex order", "", "Meshes (*.obj *.off *.ply *.stl)"
+        paths = ask_open_paths(
+            self.w, self.w.recent, "Add meshes in the source's vertex order", "Meshes (*.obj *.off *.ply *.stl)"
         )
         if paths:
             self.add_files_to_ensemble(paths)
@@ -536,19 +537,17 @@ class Calculus(QObject):
         return self._write_gif(path, frames, round(1000 / seq.fps.value()), "sequence")
 
     def _ask_paint_sequence(self) -> None:
-        folder = QFileDialog.getExistingDirectory(
-            self.w, "Folder of frames to paint with the source's texture"
-        )
+        folder = ask_folder(self.w, self.w.recent, "Folder of frames to paint with the source's texture")
         if folder:
             self.paint_sequence(folder)
 
     def _ask_sequence_output(self) -> None:
-        folder = QFileDialog.getExistingDirectory(self.w, "Folder for the frames' maps and textured OBJs")
+        folder = ask_folder(self.w, self.w.recent, "Folder for the frames' maps and textured OBJs")
         if folder:
             self.sequence.run_form.set_output(folder)
 
     def _ask_export_frames(self) -> None:
-        folder = QFileDialog.getExistingDirectory(self.w, "Folder for the painted frames")
+        folder = ask_folder(self.w, self.w.recent, "Folder for the painted frames")
         if folder:
             self.export_frames(folder)
 
@@ -557,7 +556,7 @@ class Calculus(QObject):
 
     # ---------------------------------------------------------------- misc
     def _ask_save(self, title: str, name: str, filters: str, write) -> None:
-        path, _ = QFileDialog.getSaveFileName(self.w, title, name, filters)
+        path, _ = ask_save_path(self.w, self.w.recent, title, name, filters)
         if path:
             suffix = ".gif" if filters == GIF_FILTER else ".obj"
             write(path if path.lower().endswith(suffix) else path + suffix)

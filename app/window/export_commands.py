@@ -6,11 +6,11 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtGui import QImage
-from PySide6.QtWidgets import QFileDialog
 
 from gmds_core import GMDSError
 
 from ..files.exporting import EXPORT_FORMATS, write_correspondence, write_png
+from .file_dialogs import ask_save_path
 
 __all__ = ["ExportCommands"]
 
@@ -39,9 +39,11 @@ class ExportCommands:
         return True
 
     def _ask_export(self) -> None:
-        path, chosen = QFileDialog.getSaveFileName(
-            self, "Export correspondence", "correspondence.npz", ";;".join(EXPORT_FORMATS)
-        )
+        if self.document.result is None:  # say so before asking where to write nothing
+            self.show_error("Nothing to export", "run the solver first (F5)")
+            return
+        path, chosen = ask_save_path(self, self.recent, "Export correspondence", "correspondence.npz",
+                                     ";;".join(EXPORT_FORMATS))
         if path:
             self.export_correspondence(path, EXPORT_FORMATS.get(chosen))
 
@@ -73,6 +75,6 @@ class ExportCommands:
         return True
 
     def _ask_screenshot(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Save screenshot", "gmds.png", "PNG (*.png)")
+        path, _ = ask_save_path(self, self.recent, "Save screenshot", "gmds.png", "PNG (*.png)")
         if path:
             self.save_screenshot(path)

@@ -5,13 +5,12 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-from PySide6.QtWidgets import QFileDialog
-
 from gmds_core import GMDSError, read_mesh
 from gmds_core.shapes.demo_pair import ensure_demo_pair
 
 from ..files.mask_io import read_mask, write_mask
 from ..files.session import SESSION_SUFFIX
+from .file_dialogs import ask_open_path, ask_save_path
 
 __all__ = ["MASK_FILTER", "MESH_FILTER", "FileCommands"]
 
@@ -62,7 +61,7 @@ class FileCommands:
         return self.open_pair(source, target)
 
     def _ask_open_mesh(self, role: str) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, f"Open {role} mesh", "", MESH_FILTER)
+        path = ask_open_path(self, self.recent, f"Open {role} mesh", MESH_FILTER)
         if path:
             self.open_mesh(role, path)
 
@@ -138,11 +137,11 @@ class FileCommands:
         return True
 
     def _ask_load_mask(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Load mask", "", MASK_FILTER)
+        path = ask_open_path(self, self.recent, "Load mask", MASK_FILTER)
         if path:
             self.load_mask(path)
 
     def _ask_save_mask(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Save mask", "mask.txt", MASK_FILTER)
+        path, _ = ask_save_path(self, self.recent, "Save mask", "mask.txt", MASK_FILTER)
         if path:
             self.save_mask(path)

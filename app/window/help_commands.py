@@ -1,8 +1,10 @@
-"""The window's help: the keyboard shortcuts (read from the actions) and the About box."""
+"""The window's help: the shortcuts (read from the menus) and mouse bindings, and the About box."""
 
 from __future__ import annotations
 
-from PySide6.QtWidgets import QMessageBox
+from PySide6.QtWidgets import QMenu, QMessageBox
+
+from ..panels.help_dialog import ShortcutsDialog
 
 __all__ = ["HelpCommands"]
 
@@ -10,20 +12,27 @@ __all__ = ["HelpCommands"]
 class HelpCommands:
     """Part of :class:`~app.window.main_window.MainWindow`: the Help menu's dialogs."""
 
+    def shortcut_groups(self) -> list[tuple[str, list[tuple[str, str]]]]:
+        """(menu title, [(action text, keys)]) for every menu, in menu order, submenus included."""
+        groups = []
+
+        def rows_of(menu: QMenu) -> list[tuple[str, str]]:
+            rows = []
+            for action in menu.actions():
+                if action.menu() is not None:
+                    rows += rows_of(action.menu())
+                keys = ", ".join(s.toString() for s in action.shortcuts())
+                if keys:
+                    rows.append((action.text().replace("&", ""), keys))
+            return rows
+
+        for action in self.menuBar().actions():
+            if action.menu() is not None:
+                groups.append((action.text().replace("&", ""), rows_of(action.menu())))
+        return groups
+
     def _show_shortcuts(self) -> None:
-        rows = []
-        for action in self.actions.values():
-            keys = ", ".join(s.toString() for s in action.shortcuts())
-            if keys:
-                rows.append(f"<tr><td>{action.text().replace('&', '')}</td><td><b>{keys}</b></td></tr>")
-        box = QMessageBox(
-            QMessageBox.Icon.Information,
-            "Keyboard shortcuts",
-            "<table>" + "".join(rows) + "</table>",
-            QMessageBox.StandardButton.Ok,
-            self,
-        )
-        box.setModal(False)
+        box = ShortcutsDialog(self.shortcut_groups(), self)
         box.show()
         self._help_box = box
 

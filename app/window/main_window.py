@@ -15,6 +15,7 @@ from PySide6.QtGui import QAction, QActionGroup, QKeySequence, QUndoStack
 from PySide6.QtWidgets import (
     QCheckBox,
     QComboBox,
+    QDialog,
     QDockWidget,
     QDoubleSpinBox,
     QLabel,
@@ -66,6 +67,7 @@ from .menus import (
     refresh_enabled,
 )
 from .session_commands import SessionCommands
+from .window_title import WindowTitle
 
 __all__ = ["TOOLS", "MainWindow"]
 
@@ -117,7 +119,6 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         autosave_interval_ms: int = INTERVAL_MS,
     ) -> None:
         super().__init__()
-        self.setWindowTitle("GMDS viewer — correspondence between nonrigid surfaces")
         self.resize(1500, 900)
         self.setAcceptDrops(True)
         self.assets = Path(assets)
@@ -141,7 +142,7 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self.session_path: Path | None = None
         self.last_error: str | None = None
         self._error_box: QMessageBox | None = None
-        self._help_box: QMessageBox | None = None
+        self._help_box: QDialog | None = None
         self._last_outcome = "finished"
         self._docks_sized = False
         self._closed = False
@@ -176,6 +177,7 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self.camera_link.set_linked(True)
         self.set_tool("navigate")
         self.changes = ChangeTracker(self)
+        self.title = WindowTitle(self)
         self.autosave = Autosave(
             autosave_dir if autosave_dir is not None else autosave_folder(settings),
             self.current_session,

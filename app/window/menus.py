@@ -181,6 +181,8 @@ WINDOW_MENUS: dict[str, tuple[ActionSpec | str, ...]] = {
             "delete_seed", "&Delete Selected Seed", "seed_tool.delete_selected", ("Delete", "Backspace")
         ),
         ActionSpec("clear_seeds", "C&lear All Seeds", "seed_tool.clear", ("Ctrl+Shift+Delete",)),
+        ActionSpec("cancel_seed", "Cancel the Waiting Seed Click", "seed_tool.cancel", ("Esc",),
+                   tip="Forget a source click that waits for its target (or drop the selected seed)"),
         SEPARATOR,
         ActionSpec("fill_mask", "&Fill Mask (enclosed regions)", "mask_brush.fill", ("Ctrl+Shift+F",)),
         ActionSpec("clear_mask", "Clear &Mask", "mask_brush.clear", ("Ctrl+Shift+M",)),

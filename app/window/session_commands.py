@@ -6,12 +6,14 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtWidgets import QFileDialog, QMessageBox
+from PySide6.QtWidgets import QMessageBox
 
 from gmds_core import GMDSError, read_mesh
 
 from ..files.session import SESSION_SUFFIX, Session, read_session, write_session
 from ..views.correspondence_view import COLOUR_MODES
+from .file_commands import MESH_FILTER
+from .file_dialogs import ask_open_path, ask_save_path
 
 __all__ = ["SESSION_FILTER", "SessionCommands"]
 
@@ -56,6 +58,7 @@ class SessionCommands:
         self.recent.add("session", path)
         self.progress.log(f"session saved to {path}")
         self.show_message(f"session saved to {path}")
+        self.title.refresh()
         return True
 
     def open_session(self, path: str | Path, recovered: bool = False) -> bool:
@@ -65,8 +68,16 @@ class SessionCommands:
         the session to save into nor a recent file.
         """
         path = Path(path)
+        located = []
+
+        def locate(role: str, missing: Path) -> Path | None:
+            found = self.locate_mesh(role, missing)
+            if found is not None:
+                located.append(f"{role} mesh found at {found} (the session said {missing})")
+            return found
+
         try:
-            session = read_session(path)
+            session = read_session(path, locate)
             meshes = {}
             for role, mesh_path in (("source", session.source_path), ("target", session.target_path)):
                 if mesh_path is not None:
@@ -105,6 +116,10 @@ class SessionCommands:
             self.changes.mark_saved()
             self.recent.add("session", path)
             self.progress.log(f"session {path} opened")
+        for line in located:  # the file still names the old place until it is saved again
+            self.changes.mark_unsaved()
+            self.progress.log(f"{line}: save the session (Ctrl+S) to keep the new place")
+        self.title.refresh()
         if session.result is not None:
             self.analyse_result()
         return True
@@ -120,6 +135,18 @@ class SessionCommands:
             buttons.Save,
         )
         return {buttons.Save: "save", buttons.Discard: "discard"}.get(answer, "cancel")
+
+    def locate_mesh(self, role: str, missing: Path) -> Path | None:
+        """Ask where a session's mesh went (it is not at ``missing``); None if the user gives up."""
+        box = QMessageBox(QMessageBox.Icon.Warning, "Mesh not found",
+                          f"The session's {role} mesh is not where it was:\n{missing}\n\nLocate it?",
+                          QMessageBox.StandardButton.Cancel, self)
+        locate = box.addButton("Locate…", QMessageBox.ButtonRole.AcceptRole)
+        box.exec()
+        if box.clickedButton() is not locate:
+            return None
+        path = ask_open_path(self, self.recent, f"Where is {missing.name}? ({role} mesh)", MESH_FILTER)
+        return Path(path) if path else None
 
     def ask_recover(self, path: Path) -> bool:
         """Ask whether to open the autosave a killed run left behind."""
@@ -162,13 +189,11 @@ class SessionCommands:
             self.save_session(self.session_path)
 
     def _ask_save_session(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(
-            self, "Save session", f"session{SESSION_SUFFIX}", SESSION_FILTER
-        )
+        path, _ = ask_save_path(self, self.recent, "Save session", f"session{SESSION_SUFFIX}", SESSION_FILTER)
         if path:
             self.save_session(path if path.endswith(SESSION_SUFFIX) else path + SESSION_SUFFIX)
 
     def _ask_open_session(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Open session", "", SESSION_FILTER)
+        path = ask_open_path(self, self.recent, "Open session", SESSION_FILTER)
         if path:
             self.open_session(path)
