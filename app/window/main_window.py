@@ -56,6 +56,7 @@ from .calculus_actions import CALCULUS_ACTIONS, Calculus
 from .export_commands import ExportCommands
 from .file_commands import FileCommands
 from .help_commands import HelpCommands
+from .inspect_actions import INSPECT_ACTIONS, Inspector
 from .menus import (
     DOCKS,
     RECENT,
@@ -156,12 +157,14 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self.level_panel = LevelPanel(self.document, self.views)
         self.accuracy = AccuracyPanel(self.document)
         self.calculus = Calculus(self)
+        self.inspector = Inspector(self, settings)
         self.run_button = QPushButton("Run (F5)")
         self.cancel_button = QPushButton("Cancel (Shift+F5)")
         self.docks = self._build_docks()
         self._build_actions()
         self.recent_menu = QMenu("Recent &Files", self)
         self._build_menus()
+        self.inspector.place_in_file_menu()
         self.brush_slider = QSlider(Qt.Orientation.Horizontal)
         self.mode_combo = QComboBox()
         #: top of the colour bar of the distortion and error modes (fixed, so results compare by colour)
@@ -202,7 +205,7 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
             ("Multiresolution levels", self.level_panel, area.LeftDockWidgetArea),
             ("Accuracy", self.accuracy, area.LeftDockWidgetArea),
             ("Progress and log", self.progress, area.BottomDockWidgetArea),
-        ] + self.calculus.docks()
+        ] + self.calculus.docks() + self.inspector.docks()
         docks = {}
         for title, widget, where in panels:
             dock = QDockWidget(title, self)
@@ -224,7 +227,8 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         return docks
 
     def _menu_rows(self) -> dict[str, tuple]:
-        return {**WINDOW_MENUS, "&Calculus": CALCULUS_ACTIONS}
+        menus = {**WINDOW_MENUS, "&Calculus": CALCULUS_ACTIONS}
+        return {**{k: v for k, v in menus.items() if k != "&Help"}, "&Inspect": INSPECT_ACTIONS, "&Help": menus["&Help"]}
 
     def _build_actions(self) -> None:
         undo = self.undo_stack.createUndoAction(self, "&Undo")
@@ -232,12 +236,13 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         redo = self.undo_stack.createRedoAction(self, "&Redo")
         redo.setShortcuts([QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")])
         made = {"undo": undo, "redo": redo}
-        owners = {"&Calculus": self.calculus}
+        owners = {"&Calculus": self.calculus, "&Inspect": self.inspector}
         add_actions(self, self, WINDOW_EXTRA_ACTIONS, self.actions, self.action_groups)
         for title, rows in self._menu_rows().items():
             add_actions(self, owners.get(title, self), rows, self.actions, self.action_groups, made)
         self.level_panel.show_box.toggled.connect(self.actions["show_levels"].setChecked)
         self.calculus.connect_actions()
+        self.inspector.connect_actions()
         for name in ("show_levels", "mode_shape", "truth_none"):
             self.actions[name].setChecked(True)
 
@@ -541,6 +546,7 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
             self.progress.log("the worker did not stop in time")
         self.autosave.remove()
         self.calculus.sequence.set_playing(False)
+        self.inspector.close_plotters()
         for view in (*self.views.values(), self.calculus.sequence.view):
             view.close_plotter()
         super().closeEvent(event)
