@@ -19,8 +19,9 @@ from gmds_core.calculus.map_inversion import closest_points_on_triangles
 
 from .analysis import Analysis
 
-__all__ = ["SurfaceImage", "VertexInspection", "inspect_vertex", "parse_vertex_id"]
+__all__ = ["OTHER", "SurfaceImage", "VertexInspection", "inspect_vertex", "parse_vertex_id"]
 
+#: the other surface of each role
 OTHER = {"source": "target", "target": "source"}
 
 

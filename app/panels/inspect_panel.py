@@ -26,6 +26,8 @@ __all__ = ["InspectPanel"]
 
 #: colour of a refusal (an id out of range)
 REFUSED_STYLE = "color: #e06060"
+#: the readout while nothing is inspected
+PROMPT = "type a vertex id, click a vertex, or hover one and press I"
 
 
 class InspectPanel(QWidget):
@@ -55,7 +57,7 @@ class InspectPanel(QWidget):
         self.follow_box.setToolTip("a left click without dragging inspects the clicked vertex")
         self.status = QLabel("")
         self.status.setWordWrap(True)
-        self.readout = QLabel("type a vertex id, click a vertex, or hover one and press I")
+        self.readout = QLabel(PROMPT)
         self.readout.setWordWrap(True)
         self.readout.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         self.readout.setAlignment(Qt.AlignmentFlag.AlignTop | Qt.AlignmentFlag.AlignLeft)
@@ -90,8 +92,7 @@ class InspectPanel(QWidget):
         """Show a vertex's readout (None: nothing inspected)."""
         self.status.setText("")
         self.status.setStyleSheet("")
-        self.readout.setText("\n".join(inspection.lines()) if inspection is not None else
-                             "type a vertex id, click a vertex, or hover one and press I")
+        self.readout.setText(PROMPT if inspection is None else "\n".join(inspection.lines()))
 
     def show_refusal(self, text: str) -> None:
         """Say why a request was refused (the readout keeps the last vertex)."""

@@ -212,7 +212,7 @@ class Inspector(QObject):
 
     def _on_clicked(self, role: str, vertex: int) -> None:
         """A click in navigate mode inspects the vertex while the inspector is shown and follows clicks."""
-        if self.panel.follow_box.isChecked() and self.panel.isVisible():
+        if self.w.tool == "navigate" and self.panel.follow_box.isChecked() and self.panel.isVisible():
             self.inspect(role, vertex)
 
     def _on_result_changed(self) -> None:
