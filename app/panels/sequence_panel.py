@@ -47,6 +47,7 @@ class SequencePanel(QWidget):
         self.slider.setRange(0, 0)
         self.slider.setToolTip("frame (Alt+Left / Alt+Right)")
         self.label = QLabel("no sequence: Calculus > Paint a Sequence…")
+        self.label.setWordWrap(True)  # the left column stays narrow
         self.play_button = QPushButton("Play (P)")
         self.play_button.setCheckable(True)
         self.fps = QSpinBox()

@@ -53,8 +53,9 @@ class SequenceRunForm(QWidget):
         self.scheduler = QLineEdit()
         self.scheduler.setPlaceholderText("local cluster; or a running one: tcp://host:8786")
         self.scheduler.textChanged.connect(lambda text: self.workers.setEnabled(not text.strip()))
-        self.chain = QCheckBox("chain: each frame starts from the previous frame's result (in order)")
-        self.chain.setToolTip("off: independent frames, all in parallel")
+        self.chain = QCheckBox("chain the frames in order")
+        self.chain.setToolTip("on: each frame starts from the previous frame's result, one after the other; "
+                              "off: independent frames, all in parallel")
         self.output = QLineEdit()
         self.output.setPlaceholderText("beside the frames: <frames folder>-painted")
         self.output.setToolTip("each frame's map and textured OBJ; frames found there are not painted again")

@@ -170,12 +170,12 @@ class Calculus(QObject):
 
     # ------------------------------------------------------------- building
     def docks(self) -> list[tuple[str, object, Qt.DockWidgetArea]]:
-        """(title, widget, area) of the calculus docks."""
-        right = Qt.DockWidgetArea.RightDockWidgetArea
+        """(title, widget, area) of the calculus docks (tabs of the left column, beside the parameters)."""
+        left = Qt.DockWidgetArea.LeftDockWidgetArea
         return [
-            ("Blend (eq. 8)", self.blend, right),
-            ("Ensemble: average, caricature, PCA", self.ensemble, right),
-            ("Sequence: body painting, makeup", self.sequence, right),
+            ("Blend (eq. 8)", self.blend, left),
+            ("Ensemble: average, caricature, PCA", self.ensemble, left),
+            ("Sequence: body painting, makeup", self.sequence, left),
         ]
 
     def connect_actions(self) -> None:
@@ -202,8 +202,7 @@ class Calculus(QObject):
 
         for title, widget, _area in self.docks():
             if widget is panel:
-                self.w.docks[title].show()
-                self.w.docks[title].raise_()
+                self.w.show_dock(title)
         QApplication.processEvents()
 
     # -------------------------------------------------------------- texture

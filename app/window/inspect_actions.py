@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtCore import QObject, QSettings, Qt
-from PySide6.QtWidgets import QFileDialog, QInputDialog
+from PySide6.QtWidgets import QInputDialog
 
 from gmds_core import GMDSError
 
@@ -27,6 +27,7 @@ from ..panels.overlay_panel import OverlayPanel
 from ..panels.screenshot_dialog import MAX_SIDE, MIN_SIDE, ask_view_screenshot
 from ..views.camera_poses import apply_pose, camera_pose
 from ..views.click_pick import ClickPick
+from .file_dialogs import ask_save_path
 from .menus import SEPARATOR, ActionSpec
 
 __all__ = ["BOOKMARKS_KEY", "INSPECT_ACTIONS", "Inspector"]
@@ -93,16 +94,16 @@ class Inspector(QObject):
 
     # ------------------------------------------------------------- building
     def docks(self) -> list[tuple[str, object, Qt.DockWidgetArea]]:
-        """(title, widget, area) of the Inspect docks."""
-        right = Qt.DockWidgetArea.RightDockWidgetArea
-        return [(INSPECT_DOCK, self.panel, right), (OVERLAY_DOCK, self.overlay, right),
-                (BOOKMARK_DOCK, self.bookmark_panel, right)]
+        """(title, widget, area) of the Inspect docks: the panels are tabs of the left column, the view on the right."""
+        area = Qt.DockWidgetArea
+        return [(INSPECT_DOCK, self.panel, area.LeftDockWidgetArea), (OVERLAY_DOCK, self.overlay, area.RightDockWidgetArea),
+                (BOOKMARK_DOCK, self.bookmark_panel, area.LeftDockWidgetArea)]
 
     def connect_actions(self) -> None:
         """Once the window has made the docks and the :data:`INSPECT_ACTIONS`: tabs, checks and links."""
         docks = [self.w.docks[title] for title, _w, _a in self.docks()]
-        for dock in docks[1:]:
-            self.w.tabifyDockWidget(docks[0], dock)
+        for title in (INSPECT_DOCK, BOOKMARK_DOCK):
+            self.w.tabifyDockWidget(self.w.docks["Parameters"], self.w.docks[title])
         for dock in docks:  # shown on first use, like the calculus docks
             dock.hide()
         shown = self.w.docks[OVERLAY_DOCK].toggleViewAction()
@@ -124,9 +125,7 @@ class Inspector(QObject):
 
     def show_dock(self, title: str) -> None:
         """Show one of the Inspect docks in front of its tabs."""
-        dock = self.w.docks[title]
-        dock.show()
-        dock.raise_()
+        self.w.show_dock(title)
 
     # -------------------------------------------------------------- inspect
     def ask_vertex(self) -> None:
@@ -281,7 +280,7 @@ class Inspector(QObject):
         if chosen is None:
             return
         view, width, height = chosen
-        path, _ = QFileDialog.getSaveFileName(self.w, "Export view screenshot", f"gmds_{view}.png", "PNG (*.png)")
+        path, _ = ask_save_path(self.w, self.w.recent, "Export view screenshot", f"gmds_{view}.png", "PNG (*.png)")
         if path:
             self.save_view_screenshot(view, width, height, path if path.lower().endswith(".png") else path + ".png")
 

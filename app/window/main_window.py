@@ -145,7 +145,6 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self._error_box: QMessageBox | None = None
         self._help_box: QDialog | None = None
         self._last_outcome = "finished"
-        self._docks_sized = False
         self._closed = False
         self.prompt_on_close = True
         self.tool = "navigate"
@@ -213,15 +212,14 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
             dock.setWidget(widget)
             self.addDockWidget(where, dock)
             docks[title] = dock
-        # the left column's panels share one place as tabs: stacked they made the window 1,028 px tall
+        # the left column's panels share one place as tabs: stacked they made the window 1,028 px tall,
+        # and the calculus panels on the right left each view about 370 px of a 1,366 px screen
         left = [docks[title] for title in ("Parameters", "Multiresolution levels", "Accuracy")]
-        for dock in left[1:]:
+        calculus = [docks[title] for title, _w, _a in self.calculus.docks()]
+        for dock in left[1:] + calculus:
             self.tabifyDockWidget(left[0], dock)
         left[0].raise_()
-        calculus = [docks[title] for title, _w, _a in self.calculus.docks()]
-        for dock in calculus[1:]:
-            self.tabifyDockWidget(calculus[0], dock)
-        for dock in calculus:  # shown on first use (Calculus menu, View > Panels): the views keep their width
+        for dock in calculus:  # shown on first use (Calculus menu, View > Panels)
             dock.hide()
         self.progress.setMinimumHeight(170)
         return docks
@@ -513,6 +511,23 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         mesh = self.document.mesh(role)
         self.views[role].set_mesh(mesh, f"{role}: {mesh.name} ({mesh.n_vertices} vertices)" if mesh else role)
 
+    def show_dock(self, title: str) -> None:
+        """Show a dock in front of its tabs; a tab of the left column keeps the column's width.
+
+        Shown again, a tab makes Qt widen its column to all the tab titles side by side (five
+        tabs of the left column took 1,020 of 1,366 px, leaving each view 168 px).
+        """
+        dock = self.docks[title]
+        left = self.dockWidgetArea(dock) == Qt.DockWidgetArea.LeftDockWidgetArea
+        column = [d.width() for d in self.docks.values()
+                  if d.isVisible() and d is not dock and self.dockWidgetArea(d) == Qt.DockWidgetArea.LeftDockWidgetArea]
+        dock.show()
+        dock.raise_()
+        if left and column:
+            QCoreApplication.processEvents()
+            width = max(max(column), dock.widget().minimumSizeHint().width())
+            self.resizeDocks([dock], [width], Qt.Orientation.Horizontal)
+
     def _on_mesh_changed(self, role: str) -> None:
         self.undo_stack.clear()  # the old edits refer to the old mesh
         self.progress.clear_run()  # the last run's curve and "done (7.0 s)" were of the old pair
@@ -520,15 +535,6 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         self._update_status()
 
     # --------------------------------------------------------------- events
-    def showEvent(self, event) -> None:  # noqa: N802 (Qt API)
-        """On the first show, give the calculus docks a narrow column (the views get the rest)."""
-        super().showEvent(event)
-        if not self._docks_sized:
-            self._docks_sized = True
-            first = self.docks[self.calculus.docks()[0][0]]
-            # after the first layout pass, or the docks' size hints win again
-            QTimer.singleShot(0, lambda: self.resizeDocks([first], [340], Qt.Orientation.Horizontal))
-
     def closeEvent(self, event) -> None:  # noqa: N802 (Qt API)
         """Ask about unsaved changes, stop the worker, remove the autosave, release the render windows."""
         if not self._closed and self.prompt_on_close and self.changes.unsaved():

@@ -112,6 +112,8 @@ def test_a_click_or_the_hovered_vertex_fills_the_inspector(qtbot, window):
     target = window.document.mesh("target")
     other = frontal_vertex(window, "target", target.vertices.mean(axis=0) - [0.0, 0.3, 0.0])
     view = window.views["target"]
+    qtbot.wait(200)  # the linked camera follows the centred one within 60 ms
+    view.render()
     qtbot.mouseMove(view.plotter.interactor, view.display_position(target.vertices[other]))
     qtbot.waitUntil(lambda: view.has_overlay("hover"), timeout=3000)
     qtbot.keyClick(view.plotter.interactor, Qt.Key.Key_I)

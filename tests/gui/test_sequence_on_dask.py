@@ -40,7 +40,7 @@ def panel(window, frames_dir, monkeypatch):
     w.params.set_options(replace(w.params.options(), n_samples=20, levels=2, max_iterations=10))
     w.calculus.texture.set_kind("checker")
     monkeypatch.setattr(
-        "app.window.calculus_actions.QFileDialog.getExistingDirectory", lambda *args, **kwargs: str(frames_dir)
+        "app.window.file_dialogs.QFileDialog.getExistingDirectory", lambda *args, **kwargs: str(frames_dir)
     )
     w.calculus.raise_panel(w.calculus.sequence)
     form = w.calculus.sequence.run_form
@@ -66,7 +66,7 @@ def test_a_sequence_runs_on_two_workers_shows_its_progress_and_plays_textured(
     shutil.copytree(frames_dir, folder)
     (folder / "frame-3.obj").write_text("v 0 0 0\nf 1 2 3\n")
     monkeypatch.setattr(
-        "app.window.calculus_actions.QFileDialog.getExistingDirectory", lambda *args, **kwargs: str(folder)
+        "app.window.file_dialogs.QFileDialog.getExistingDirectory", lambda *args, **kwargs: str(folder)
     )
     outcome, job = paint_and_wait(qtbot, w, panel)
     assert outcome == "finished"
@@ -115,7 +115,7 @@ def test_cancel_mid_run_keeps_the_done_frames_and_a_rerun_paints_only_the_missin
     shutil.copytree(frames_dir, folder)
     write_mesh(humanoid(1.0, resolution=2), folder / "frame-3.obj")
     monkeypatch.setattr(
-        "app.window.calculus_actions.QFileDialog.getExistingDirectory", lambda *args, **kwargs: str(folder)
+        "app.window.file_dialogs.QFileDialog.getExistingDirectory", lambda *args, **kwargs: str(folder)
     )
     out = tmp_path / "painted"
     form.set_output(out)
