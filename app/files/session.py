@@ -48,6 +48,8 @@ class Session:
         The ground-truth choice as :meth:`app.truth_spec.TruthSpec.to_meta` writes it:
         ``"identity"``, a 0-based vertex map's path, or a dict (1-based maps, template points).
     colour_mode : str
+    camera_bookmarks : str
+        The views' named cameras (:meth:`app.model.camera_bookmarks.CameraBookmarks.to_json`).
     """
 
     source_path: Path | None
@@ -58,6 +60,7 @@ class Session:
     result: Correspondence | None = None
     truth: str | dict | None = None
     colour_mode: str = "shape"
+    camera_bookmarks: str = ""
 
 
 def _path_entry(path: Path | None, folder: Path) -> dict | None:
@@ -105,6 +108,7 @@ def write_session(path: str | os.PathLike, session: Session) -> None:
         "options": options,
         "truth": session.truth,
         "colour_mode": session.colour_mode,
+        "camera_bookmarks": session.camera_bookmarks,
     }
     arrays = {"meta": np.array(json.dumps(meta))}
     if session.mask is not None:
@@ -181,4 +185,5 @@ def read_session(path: str | os.PathLike, locate: Locate | None = None) -> Sessi
         result=result,
         truth=meta.get("truth"),
         colour_mode=meta.get("colour_mode", "shape"),
+        camera_bookmarks=str(meta.get("camera_bookmarks", "")),  # none in sessions before them
     )

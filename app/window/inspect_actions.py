@@ -323,6 +323,13 @@ class Inspector(QObject):
         self.w.show_message(f"camera bookmark {name!r} restored")
         return True
 
+    def add_bookmarks(self, text: str) -> None:
+        """Take the bookmarks of a session (JSON text; a name already kept takes the session's cameras)."""
+        for name in (loaded := CameraBookmarks.from_json(text)).names():
+            self.bookmarks.save(name, loaded.poses(name))
+        if loaded.names():
+            self._store_bookmarks(None)
+
     def remove_bookmark(self, name: str) -> None:
         """Forget a bookmark."""
         self.bookmarks.remove(name)

@@ -43,6 +43,7 @@ class SessionCommands:
             result=doc.result,
             truth=None if doc.truth_spec is None else doc.truth_spec.to_meta(),
             colour_mode=self.colours.mode,
+            camera_bookmarks=self.inspector.bookmarks.to_json(),
         )
 
     def save_session(self, path: str | Path) -> bool:
@@ -105,6 +106,7 @@ class SessionCommands:
         self.params.set_options(session.options)
         self.document.set_options(session.options)
         self.set_colour_mode(session.colour_mode if session.colour_mode in COLOUR_MODES else "shape")
+        self.inspector.add_bookmarks(session.camera_bookmarks)
         if session.result is not None:
             self.document.set_result(session.result)
         if recovered:

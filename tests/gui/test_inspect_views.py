@@ -137,3 +137,20 @@ def test_camera_bookmarks_restore_the_cameras_and_are_kept(qtbot, window):
     panel.remove_button.click()
     assert panel.names() == ["three quarter"]
     assert not inspector.restore_bookmark("apart")
+
+
+def test_camera_bookmarks_go_with_the_session(qtbot, window, tmp_path):
+    inspector = window.inspector
+    window.views["source"].plotter.camera.azimuth = 40
+    window.views["source"].render()
+    front = camera_position(window, "source")
+    assert inspector.save_bookmark("for the paper")
+    path = tmp_path / "work.gmds"
+    assert window.save_session(path)
+    inspector.remove_bookmark("for the paper")
+    assert inspector.bookmarks.names() == []
+    assert window.open_session(path)
+    assert "for the paper" in inspector.bookmark_panel.names()
+    window.views["source"].plotter.camera.azimuth = 90
+    assert inspector.restore_bookmark("for the paper")
+    np.testing.assert_allclose(camera_position(window, "source"), front, atol=1e-9)
