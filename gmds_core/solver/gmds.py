@@ -240,8 +240,8 @@ def _solve(problem, options, source_oracle, target_oracle):
             dense = yield from levels.refining(iter_refine(problem.source, target, dense,
                                                            source_mask=problem.source_mask), "refining the dense map")
             if problem.source_mask is not None and check is not None:
-                # a mask shortens the basis (refine.seen_modes), and a short basis can be coarser than
-                # eq. (6) (mouthPucker, 1.5 cm band: 0.0007 unrefined, 0.0052 refined over fewer modes)
+                # with a mask the refined map can be coarser than eq. (6) (mouthPucker, 1.5 cm band:
+                # 0.0007 unrefined, 0.0012 refined); the one that carries the signatures best is kept
                 scores = [score_map(check, d_source, weights, target_oracle, samples, m) for m in (unrefined, dense)]
                 if better_map(scores, SEED_SLACK) == 0:
                     dense = unrefined

@@ -11,8 +11,8 @@ small steps of k keep each move short enough for it (see :class:`RefineOptions`)
 The last point map is made sub-vertex: each source vertex goes to the nearest point of the
 target's triangles around its vertex in the spectral coordinates.
 
-Masked source vertices (a painted lip region) take no part in the fit: the functional map is
-fitted on the other vertices only, and the masked ones keep the map they came with.
+Masked source vertices (a painted lip region) keep the map they came with: their images are
+fixed data of the fit, weighted :data:`MASKED_WEIGHT` of the others', and never searched.
 """
 
 from __future__ import annotations
@@ -34,9 +34,15 @@ __all__ = ["RefineOptions", "RefineReport", "iter_refine", "nearest_rows", "refi
 
 #: fewest fitted source (and target) vertices per eigenfunction of the basis
 MIN_VERTICES_PER_MODE = 5
-#: least share of its unit norm that every combination of the modes must keep on the fitted
-#: vertices for a masked map to be refined
-MIN_SEEN = 0.25
+#: weight in the fit of a masked vertex (its image held as it came) against an unmasked one.
+#: Fitted on the unmasked vertices alone, the modes that live mostly under the mask are not
+#: seen: over 120 modes the smallest eigenvalue of their Gram matrix is 0.001 outside a 2.5 cm
+#: lip band, their coefficients grow without bound, and the map went from 0.0013 to 0.0147.
+#: With the masked vertices at this weight the Gram matrix is at least this times the identity.
+#: neutral -> jawOpen at 1,000 vertices outside the widest band: unmasked 0.0065; bands of 0.3,
+#: 0.8, 1.5 and 2.5 cm 0.0058, 0.0051, 0.0081, 0.0104 fitted outside the mask over the modes it
+#: still tells apart, 0.0065 each fitted everywhere with the masked images held.
+MASKED_WEIGHT = 0.25
 #: modes over which the two unit-area spectra are compared (a running median), and the median of
 #: ``|log(lambda_k(source) / lambda_k(target))|`` above which the bases no longer correspond
 SPECTRUM_WINDOW = 30
@@ -198,6 +204,7 @@ def zoomout(
     vertices: np.ndarray,
     sizes: list[int],
     orthogonal: bool = False,
+    moving: BoolArray | None = None,
 ) -> Generator[RefineReport, None, tuple[np.ndarray, FloatArray]]:
     """ZoomOut steps for some source vertices; a generator, one report per basis size.
 
@@ -218,51 +225,31 @@ def zoomout(
     sizes : list of int
         Basis sizes, ascending.
     orthogonal : bool
+    moving : (n,) bool, optional
+        The vertices whose image is searched; the others' images stay as given (all move by default).
 
     Returns
     -------
     vertices : (n,) int
-        The last point map.
+        The last point map (the given vertices where not ``moving``).
     c : (k_last, k_last) float
         The last functional map.
     """
     c = None
     weighted = np.ascontiguousarray(phi_s[:, :sizes[-1]].T * mass_s)  # (k, n)
     gram = weighted @ phi_s[:, :sizes[-1]]
+    moving = np.ones(len(vertices), dtype=bool) if moving is None else np.asarray(moving, dtype=bool)
+    vertices, images = np.array(vertices), np.array(images)
     for k in sizes:
         c = _functional_map(weighted, gram, images[:, :k], orthogonal)
         # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
         # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
         # the source's into the target basis)
-        nearest = nearest_rows_near(phi_s[:, :k], phi_t[:, :k] @ c.T, rings, vertices)
-        changed = int(np.sum(nearest != vertices))
-        vertices, images = nearest, phi_t[nearest]
+        nearest = nearest_rows_near(phi_s[moving, :k], phi_t[:, :k] @ c.T, rings, vertices[moving])
+        changed = int(np.sum(nearest != vertices[moving]))
+        vertices[moving], images[moving] = nearest, phi_t[nearest]
         yield RefineReport(k, sizes[-1], changed)
     return vertices, c
-
-
-def seen_modes(phi: FloatArray, mass: FloatArray, sizes: list[int]) -> int:
-    """The largest of ``sizes`` whose unit-area eigenfunctions the fitted vertices still tell apart.
-
-    Over the whole surface the eigenfunctions are orthonormal; over part of it their Gram
-    matrix loses rank as modes come that live mostly in the left-out part, and their
-    coefficients in the fitted map grow without bound. On the faces the smallest eigenvalue
-    of the Gram matrix of 120 modes is 0.29 outside a 0.8 cm lip band, 0.008 outside a 1.5 cm
-    band and 0.001 outside a 2.5 cm one, where the refinement over all 120 took the map from
-    0.0013 to 0.0147. The basis stops where that eigenvalue falls under :data:`MIN_SEEN`; it
-    only falls as modes are added (the blocks interlace). A shorter basis is coarser: the
-    match keeps the refined map only where it scores better than the unrefined one.
-
-    Returns
-    -------
-    int
-        That size, or 0 when even the smallest basis is not seen.
-    """
-    gram = (phi[:, :sizes[-1]].T * mass) @ phi[:, :sizes[-1]]
-    for k in reversed(sizes):
-        if np.linalg.eigvalsh(gram[:k, :k])[0] >= MIN_SEEN:
-            return k
-    return 0
 
 
 def agreeing_modes(values_s: FloatArray, values_t: FloatArray, first: int, last: int) -> int:
@@ -318,7 +305,7 @@ def iter_refine(
         The map to refine: ``source.n_vertices`` points on the target, in source vertex order.
     options : RefineOptions, optional
     source_mask : (M_s,) bool, optional
-        Vertices left out of the fit; they keep their image.
+        Vertices that keep their image (held in the fit at :data:`MASKED_WEIGHT`).
 
     Yields
     ------
@@ -333,26 +320,18 @@ def iter_refine(
     if len(points) != source.n_vertices:
         raise ValueError(f"the map has {len(points)} points but {source.name} has {source.n_vertices} vertices")
     fitted = np.ones(source.n_vertices, dtype=bool) if source_mask is None else ~np.asarray(source_mask, bool)
-    # at least MIN_VERTICES_PER_MODE fitted vertices a mode: more modes than that fit the noise of the map
-    last = max(min(options.last_modes, int(fitted.sum()) // MIN_VERTICES_PER_MODE,
+    # at least MIN_VERTICES_PER_MODE vertices a mode: more modes than that fit the noise of the map
+    last = max(min(options.last_modes, source.n_vertices // MIN_VERTICES_PER_MODE,
                    target.n_vertices // MIN_VERTICES_PER_MODE), 2)
     # no higher than where the two spectra part: there the bases no longer correspond
     last = agreeing_modes(laplacian_eigenpairs(source, last)[0] * source.area,
                           laplacian_eigenpairs(target, last)[0] * target.area, options.first_modes, last)
     phi_s, phi_t = spectral_bases(source, target, last)
     sizes = basis_sizes(options.first_modes, last, options.step)
-    if source_mask is not None:
-        # no more modes than the fitted part of the surface can tell apart
-        last = seen_modes(phi_s[fitted], source.vertex_areas[fitted] / source.area, sizes)
-        if last == 0:
-            return points  # the mask hides too much of the surface for even the first modes
-        sizes = [k for k in sizes if k <= last]
-    images = carry_values(target, points.subset(fitted), phi_t)  # (n, k): target modes at each image
-    vertices = points.nearest_vertices(target)
-    fitted_vertices, c = yield from zoomout(phi_s[fitted], source.vertex_areas[fitted], phi_t, two_rings(target),
-                                            images, vertices[fitted], sizes, options.orthogonal)
-    vertices = vertices.copy()
-    vertices[fitted] = fitted_vertices
+    weights = source.vertex_areas * np.where(fitted, 1.0, MASKED_WEIGHT)
+    images = carry_values(target, points, phi_t)  # (M_s, k): target modes at each image
+    vertices, c = yield from zoomout(phi_s, weights, phi_t, two_rings(target), images,
+                                     points.nearest_vertices(target), sizes, options.orthogonal, moving=fitted)
     refined = SurfacePoints.from_vertices(target, vertices)
     if options.sub_vertex:
         refined = _project_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)

@@ -22,7 +22,6 @@ from gmds_core.spectral.refine import (
     iter_refine,
     nearest_rows,
     refine_map,
-    seen_modes,
     spectral_bases,
 )
 from gmds_core.surface_points import SurfacePoints
@@ -110,35 +109,28 @@ def test_masked_vertices_keep_their_images_and_steps_are_reported(figure_pair, r
     assert np.any(refined.faces[~mask] != noisy.faces[~mask])
 
 
-def test_a_mask_that_hides_too_much_to_fit_the_modes_keeps_the_map(figure_pair, rng):
-    """Half the figure hidden: its modes cannot be told apart on the rest, so nothing is refined."""
+@pytest.mark.parametrize("share", [0.1, 0.5])
+def test_a_mask_holds_its_images_and_the_rest_is_refined_over_every_mode(figure_pair, rng, share):
+    """The head (top tenth) or the whole upper half masked: the masked images are held, the rest
+    is pulled back to the identity over the whole basis (fitted on the rest alone, the modes living
+    under the mask are not seen and their coefficients blow up)."""
     mesh = figure_pair[0]
-    noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 2, rng))
-    mask = mesh.vertices[:, 1] > np.median(mesh.vertices[:, 1])
-    steps = iter_refine(mesh, mesh, noisy, RefineOptions(first_modes=10, last_modes=30, step=10), source_mask=mask)
-    with pytest.raises(StopIteration) as done:
-        next(steps)
-    assert done.value.value is noisy
-
-
-def test_a_mask_limits_the_basis_to_the_modes_the_rest_tells_apart(figure_pair, rng):
-    """The head hidden (top tenth): the first modes are still seen and refined, not the last."""
-    mesh = figure_pair[0]
-    phi, _ = spectral_bases(mesh, mesh, 60)
-    mass = mesh.vertex_areas / mesh.area
-    sizes = basis_sizes(5, 60, 5)
-    assert seen_modes(phi, mass, sizes) == 60
-    mask = mesh.vertices[:, 1] > np.quantile(mesh.vertices[:, 1], 0.9)
-    seen = seen_modes(phi[~mask], mass[~mask], sizes)
-    assert 0 < seen < 60
-    noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 2, rng))
+    noisy = SurfacePoints.from_vertices(mesh, _shifted_by_rings(mesh, 3, rng))
+    mask = mesh.vertices[:, 1] > np.quantile(mesh.vertices[:, 1], 1 - share)
+    oracle = GeodesicOracle(mesh, "fmm")
+    truth = np.arange(mesh.n_vertices)
     steps = iter_refine(mesh, mesh, noisy, RefineOptions(first_modes=5, last_modes=60, step=5), source_mask=mask)
     reports = []
     with pytest.raises(StopIteration) as done:
         while True:
             reports.append(next(steps))
-    assert [r.modes for r in reports] == [k for k in sizes if k <= seen]
-    assert np.array_equal(done.value.value.faces[mask], noisy.faces[mask])
+    refined = done.value.value
+    assert [r.modes for r in reports] == basis_sizes(5, 60, 5)
+    assert np.array_equal(refined.faces[mask], noisy.faces[mask])
+    assert np.array_equal(refined.bary[mask], noisy.bary[mask])
+    before = geodesic_errors(oracle, noisy.subset(np.flatnonzero(~mask)), truth[~mask]).mean()
+    after = geodesic_errors(oracle, refined.subset(np.flatnonzero(~mask)), truth[~mask]).mean()
+    assert after < 0.35 * before, (before, after)
 
 
 def test_the_basis_stops_where_the_two_spectra_part():
