@@ -39,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="after the run, show the blend (eq. 8) at this lambda (-1..2)",
     )
     parser.add_argument(
-        "--level", type=int, help="multiresolution level to show after the run (1 = coarsest)"
+        "--level", type=int, help="multiresolution level to show after the run (1 = coarsest), with every marker kind"
     )
     parser.add_argument("--run", action="store_true", help="start the solver at once")
     parser.add_argument("--screenshot", metavar="PNG", help="save a screenshot when ready (after --run ends)")

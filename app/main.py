@@ -10,6 +10,9 @@ os.environ.setdefault("QT_API", "pyside6")  # pyvistaqt goes through qtpy
 
 __all__ = ["main"]
 
+#: colour modes whose colours a scripted screenshot shows without the level markers over them
+SURFACE_MODES = ("dense", "distortion", "error", "texture")
+
 
 class ScriptedStart:
     """Applies the command line to a window and, with ``--quit-when-done``, ends the app."""
@@ -89,10 +92,15 @@ class ScriptedStart:
         from PySide6.QtCore import QTimer
 
         def done() -> None:
-            if self.args.level:
+            if self.args.level:  # a level asked for is shown whole: its tab in front, every marker kind on
+                self.window.show_dock("Multiresolution levels")
+                for box in self.window.level_panel.kind_boxes.values():
+                    box.setChecked(True)
                 self.window.level_panel.set_level(self.args.level)
             if self.args.texture and not self.window.calculus.show_texture(self.args.texture):
                 self.fail(self.window.last_error)
+            if (self.args.texture or self.args.colour in SURFACE_MODES) and not self.args.level:
+                self.window.level_panel.show_box.setChecked(False)  # the surface's colours, not markers over them
             if self.args.blend is not None and self.window.calculus.set_blend_shown(True):
                 self.window.calculus.blend.set_lambda(self.args.blend)
             elif self.args.blend is not None:

@@ -226,7 +226,7 @@ class Inspector(QObject):
             dock.hide()
             return
         self.show_dock(OVERLAY_DOCK)
-        self.w.resizeDocks([dock], [max(420, self.w.width() * 2 // 5)], Qt.Orientation.Horizontal)
+        self.w.resizeDocks([dock], [max(400, self.w.width() // 3)], Qt.Orientation.Horizontal)
         self.overlay.refresh()
 
     # ------------------------------------------------------------ screenshot
