@@ -1,24 +1,30 @@
 """Autosave: the session written every few seconds while it has unsaved changes.
 
 The autosave is an ordinary session file (:func:`app.session.write_session`, atomic) in a
-per-user folder. A normal close removes it; one found at start means the last run was
-killed, and the viewer offers to recover it.
+per-user folder, one per window (``autosave-<id>.gmds``), held by a lock file while its window
+lives, so two viewers open at once never write over each other's recovery. A normal close
+removes it; one whose lock is free at start was left by a viewer that was killed, and the
+viewer offers to recover it.
 """
 
 from __future__ import annotations
 
+import uuid
 from collections.abc import Callable
 from pathlib import Path
 
-from PySide6.QtCore import QObject, QSettings, QStandardPaths, QTimer, Signal
+from PySide6.QtCore import QLockFile, QObject, QSettings, QStandardPaths, QTimer, Signal
 
 from gmds_core import GMDSError
 
 from .session import SESSION_SUFFIX, Session, write_session
 
-__all__ = ["AUTOSAVE_NAME", "Autosave", "autosave_folder"]
+__all__ = ["AUTOSAVE_NAME", "Autosave", "autosave_folder", "left_autosaves"]
 
+#: the one autosave of viewers before there was one a window (still recovered)
 AUTOSAVE_NAME = f"autosave{SESSION_SUFFIX}"
+#: one window's autosave: ``autosave-<id>.gmds``, locked by ``autosave-<id>.lock``
+PATTERN = f"autosave-*{SESSION_SUFFIX}"
 #: default interval between two autosaves
 INTERVAL_MS = 30000
 
@@ -31,8 +37,30 @@ def autosave_folder(settings: QSettings | None) -> Path:
     return Path(location or Path.home() / ".gmds-viewer")
 
 
+def _lock_of(path: Path) -> QLockFile:
+    lock = QLockFile(str(path.with_suffix(".lock")))
+    lock.setStaleLockTime(0)  # stale only when its process is gone: a window may live for days
+    return lock
+
+
+def left_autosaves(folder: str | Path) -> list[Path]:
+    """Autosaves in ``folder`` that no living window holds (their viewer was killed), newest first."""
+    folder = Path(folder)
+    found = [p for p in folder.glob(PATTERN) if p.is_file()]
+    free = []
+    for path in found:
+        lock = _lock_of(path)
+        if lock.tryLock(0):  # no holder, or a stale lock of a process that is gone
+            lock.unlock()
+            free.append(path)
+    legacy = folder / AUTOSAVE_NAME
+    if legacy.is_file():
+        free.append(legacy)
+    return sorted(free, key=lambda p: p.stat().st_mtime, reverse=True)
+
+
 class Autosave(QObject):
-    """Writes the session to ``folder/autosave.gmds`` every ``interval_ms`` while it is unsaved.
+    """Writes the session to this window's ``folder/autosave-<id>.gmds`` every ``interval_ms`` while it is unsaved.
 
     Parameters
     ----------
@@ -64,7 +92,10 @@ class Autosave(QObject):
         parent: QObject | None = None,
     ) -> None:
         super().__init__(parent)
-        self.path = Path(folder) / AUTOSAVE_NAME
+        self.folder = Path(folder)
+        self.path = self.folder / f"autosave-{uuid.uuid4().hex[:12]}{SESSION_SUFFIX}"
+        #: held while the window lives: a killed window's autosave is the one whose lock is free
+        self.lock = _lock_of(self.path)
         self._session, self._unsaved = session, unsaved
         self._wrote = False
         self.timer = QTimer(self)
@@ -72,9 +103,9 @@ class Autosave(QObject):
         self.timer.timeout.connect(self.tick)
         self.timer.start()
 
-    def exists(self) -> bool:
-        """Whether an autosave file is there (left by a killed run, or this one)."""
-        return self.path.is_file()
+    def left(self) -> list[Path]:
+        """Autosaves of killed viewers in this folder (:func:`left_autosaves`), newest first."""
+        return [p for p in left_autosaves(self.folder) if p != self.path]
 
     def tick(self) -> bool:
         """Write the autosave if there are unsaved changes; True if written."""
@@ -82,6 +113,8 @@ class Autosave(QObject):
             return False
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
+            if not self.lock.isLocked() and not self.lock.tryLock(0):
+                raise OSError(f"cannot take the lock {self.path.with_suffix('.lock')}")
             write_session(self.path, self._session())
         except (OSError, GMDSError) as exc:
             self.failed.emit(f"{self.path}: {exc}")
@@ -90,9 +123,10 @@ class Autosave(QObject):
         self.written.emit(str(self.path))
         return True
 
-    def remove(self, only_own: bool = True) -> None:
-        """Delete the autosave (by default only if this window wrote it); stop the timer."""
+    def remove(self) -> None:
+        """Delete this window's autosave, stop the timer and free the lock (a normal close)."""
         self.timer.stop()
-        if self._wrote or not only_own:
-            self.path.unlink(missing_ok=True)
+        self.path.unlink(missing_ok=True)
         self._wrote = False
+        if self.lock.isLocked():
+            self.lock.unlock()

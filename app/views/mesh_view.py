@@ -178,6 +178,8 @@ class MeshView(QWidget):
             The shown mesh's vertices and faces with ``uv`` and ``face_uv`` (its own or carried ones).
         image : (H, W, 3) float in [0, 1] or uint8
         """
+        if mesh is None and self._textured is None:
+            return  # vertex colours already: no redraw
         self.plotter.remove_actor("textured", render=False)
         self._textured = self._corner_vertex = None
         if self._surface is not None:

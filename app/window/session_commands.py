@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from datetime import datetime
 from pathlib import Path
 
 import numpy as np
@@ -151,30 +152,38 @@ class SessionCommands:
         return Path(path) if path else None
 
     def ask_recover(self, path: Path) -> bool:
-        """Ask whether to open the autosave a killed run left behind."""
+        """Ask whether to open an autosave a killed viewer left behind."""
         buttons = QMessageBox.StandardButton
+        saved = datetime.fromtimestamp(path.stat().st_mtime).strftime("%Y-%m-%d %H:%M")
         answer = QMessageBox.question(
             self,
-            "Recover the last session?",
-            f"The viewer did not close normally last time. Open the autosaved session?\n{path}",
+            "Recover a session?",
+            f"A viewer did not close normally. Open the session it autosaved at {saved}?\n{path}",
             buttons.Open | buttons.Discard,
             buttons.Open,
         )
         return answer == buttons.Open
 
     def offer_recovery(self) -> bool:
-        """If an autosave is left from a killed run, offer to open it; True if it was opened.
+        """Offer the autosaves that killed viewers left, newest first; True if one was opened.
 
-        A declined autosave is deleted; one that cannot be read is left in place (named in
-        the error dialog).
+        Each window has its own autosave, so two viewers killed together leave two. A declined
+        one is deleted; the first accepted one is opened, and those not yet asked about stay for
+        the next start. One that cannot be read is left in place (named in the error dialog).
         """
-        path = self.autosave.path
-        if not self.autosave.exists():
-            return False
-        if not self.ask_recover(path):
-            path.unlink(missing_ok=True)
-            return False
-        return self.open_session(path, recovered=True)
+        left = self.autosave.left()
+        for index, path in enumerate(left):
+            if not self.ask_recover(path):
+                path.unlink(missing_ok=True)
+                continue
+            if not self.open_session(path, recovered=True):
+                return False
+            if self.autosave.tick():  # the recovered state is this window's autosave now
+                path.unlink(missing_ok=True)
+            if index + 1 < len(left):
+                self.progress.log(f"{len(left) - index - 1} more autosaved session(s) left: offered at the next start")
+            return True
+        return False
 
     def _check_result_fits(self, corr) -> None:
         source, target = self.document.mesh("source"), self.document.mesh("target")

@@ -87,6 +87,33 @@ def _nonmanifold_edge_count(mesh: TriMesh) -> int:
     return int(np.count_nonzero(counts > 2))
 
 
+def _bowtie_vertices(mesh: TriMesh) -> IndexArray:
+    """Vertices where two or more fans of faces meet at the vertex alone (bow-ties), ascending.
+
+    The corners at a vertex are joined when their faces share an edge through the vertex; a
+    manifold vertex (inner or on the boundary) has one group of corners, a bow-tie several.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    faces = mesh.faces
+    n_corners = 3 * len(faces)
+    centre = faces.ravel()
+    corner = np.arange(n_corners)
+    # each corner's two edges through its vertex, keyed (vertex, other end)
+    ends = np.stack([np.roll(faces, -1, axis=1).ravel(), np.roll(faces, 1, axis=1).ravel()], axis=1)
+    keys = np.concatenate([centre * mesh.n_vertices + ends[:, 0], centre * mesh.n_vertices + ends[:, 1]])
+    owners = np.concatenate([corner, corner])
+    order = np.argsort(keys, kind="stable")
+    keys, owners = keys[order], owners[order]
+    same = keys[1:] == keys[:-1]
+    graph = coo_matrix((np.ones(int(same.sum())), (owners[:-1][same], owners[1:][same])), shape=(n_corners,) * 2)
+    n_labels, labels = connected_components(graph, directed=False)
+    groups = np.unique(centre.astype(np.int64) * n_labels + labels) // n_labels  # a vertex once per fan
+    vertices, fans = np.unique(groups, return_counts=True)
+    return vertices[fans > 1]
+
+
 def _nonfinite_vertices(vertices: FloatArray) -> IndexArray:
     """(N,) int: vertices with a NaN or infinite coordinate."""
     return np.flatnonzero(~np.isfinite(vertices).all(axis=1))
@@ -196,6 +223,12 @@ def _describe_nonmanifold(count: int) -> str:
     return f"{count} non-manifold edges (shared by more than two faces)"
 
 
+def _describe_bowties(vertices: IndexArray) -> str:
+    return (f"{len(vertices)} bow-tie vertices, where fans of faces touch at the vertex alone "
+            f"(0-based ids {_ids(vertices)}): geodesics pass from one fan to the other through that "
+            "point")
+
+
 def _keep_faces(mesh: TriMesh, keep: BoolArray) -> TriMesh:
     """The same vertices (same ids) with only the faces where ``keep`` is True."""
     face_uv = mesh.face_uv[keep] if mesh.has_uv else None
@@ -216,7 +249,7 @@ def check_mesh(mesh: TriMesh) -> list[str]:
         One sentence per kind of problem: no faces, NaN/infinite coordinates, a size
         outside :data:`MESH_SIZE_RANGE`, degenerate faces (repeated index or zero area),
         unreferenced vertices, several connected components, non-manifold edges,
-        duplicate vertices, inconsistent orientation, a closed surface oriented inward.
+        bow-tie vertices, duplicate vertices, inconsistent orientation, a closed surface oriented inward.
 
     Notes
     -----
@@ -248,6 +281,9 @@ def check_mesh(mesh: TriMesh) -> list[str]:
     n_nonmanifold = _nonmanifold_edge_count(mesh)
     if n_nonmanifold:
         problems.append(_describe_nonmanifold(n_nonmanifold))
+    bowties = _bowtie_vertices(mesh)
+    if len(bowties):
+        problems.append(_describe_bowties(bowties))
     duplicates = _duplicate_vertices(mesh)
     if len(duplicates):
         problems.append(_describe_duplicates(duplicates, mesh))

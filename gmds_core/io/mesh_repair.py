@@ -18,7 +18,9 @@ from ..typed import BoolArray
 from .mesh_checks import (
     _INWARD,
     _ORIENTATION_ADVICE,
+    _bowtie_vertices,
     _degenerate_faces,
+    _describe_bowties,
     _describe_components,
     _describe_degenerate,
     _describe_duplicates,
@@ -68,6 +70,11 @@ def _nonmanifold_problem(mesh: TriMesh) -> str | None:
     return _describe_nonmanifold(count) if count else None
 
 
+def _bowtie_problem(mesh: TriMesh) -> str | None:
+    bowties = _bowtie_vertices(mesh)
+    return _describe_bowties(bowties) if len(bowties) else None
+
+
 def _duplicates_problem(mesh: TriMesh) -> str | None:
     duplicates = _duplicate_vertices(mesh)
     return _describe_duplicates(duplicates, mesh) if len(duplicates) else None
@@ -86,6 +93,9 @@ ACCEPTED_DEFECTS = (
     AcceptedDefect(_nonmanifold_problem, "Repair them in a mesh editor, or read with repair=True "
                    "to accept them",
                    lambda problem: "accepted as they are, results near them may be less accurate"),
+    AcceptedDefect(_bowtie_problem, "Split each into one vertex a fan, or delete the smaller fan, in a mesh "
+                   "editor (MeshLab: Repair non Manifold Vertices by splitting), or read with repair=True to accept "
+                   "them", lambda problem: "accepted as they are: the map may jump between the fans there"),
     AcceptedDefect(_duplicates_problem, "Weld them (merge by distance) in a mesh editor, or read "
                    "with repair=True to accept them", _duplicates_accepted),
 )

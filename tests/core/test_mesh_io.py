@@ -495,6 +495,36 @@ def test_non_manifold_edge_with_repair_false_is_an_error(tmp_path):
     assert_error(write_fin(tmp_path), "non-manifold", repair=False)
 
 
+def write_bowtie(tmp_path) -> Path:
+    # two triangles that touch at vertex 1 alone, and a strip whose boundary vertices are manifold
+    text = ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\nv 2 0 0\nv 2 1 0\n"
+            "f 1 2 3\nf 1 4 5\nf 2 6 7\nf 2 7 3\n")
+    return write(tmp_path, "bowtie.obj", text)
+
+
+def test_bowtie_vertex_loads_with_a_warning_naming_it(tmp_path):
+    with pytest.warns(MeshWarning, match=r"1 bow-tie vertices.*0-based ids 0\)"):
+        mesh = read_mesh(write_bowtie(tmp_path))
+    assert mesh.n_faces == 4
+    assert any("bow-tie" in problem for problem in check_mesh(mesh))
+
+
+def test_bowtie_vertex_with_repair_false_is_an_error_with_advice(tmp_path):
+    assert_error(write_bowtie(tmp_path), "bow-tie", "Split each into one vertex a fan", repair=False)
+
+
+def test_manifold_meshes_and_fins_have_no_bowtie_vertices(tmp_path):
+    from gmds_core.io.mesh_checks import _bowtie_vertices
+    from gmds_core.shapes import humanoid
+
+    assert len(_bowtie_vertices(humanoid(0.0, resolution=2))) == 0  # closed
+    strip = TriMesh(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]), np.array([[0, 1, 2], [1, 3, 2]]))
+    assert len(_bowtie_vertices(strip)) == 0  # every vertex on the boundary, one fan each
+    with pytest.warns(MeshWarning):
+        fin = read_mesh(write_fin(tmp_path))
+    assert len(_bowtie_vertices(fin)) == 0  # a non-manifold edge is reported as such, not as bow-ties
+
+
 # ======================================================================= check and summary
 def test_check_mesh_lists_every_problem():
     vertices = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5], [7, 7, 7], [8, 7, 7],
@@ -652,9 +682,12 @@ def test_real_face_mesh_general_parser_agrees(monkeypatch):
 
 
 @needs_data
-def test_real_camel_loads_with_non_manifold_warning():
-    with pytest.warns(MeshWarning, match="26 non-manifold edges"):
+def test_real_camel_loads_with_non_manifold_and_bowtie_warnings():
+    with pytest.warns(MeshWarning) as caught:
         mesh = read_mesh(DATA / "sumner" / "camel-poses" / "camel-reference.obj")
+    messages = " ".join(str(w.message) for w in caught)
+    assert "26 non-manifold edges" in messages
+    assert "3 bow-tie vertices" in messages and "19856, 19870, 21044" in messages
     assert mesh.n_vertices == 21887
 
 

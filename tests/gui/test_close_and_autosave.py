@@ -8,7 +8,6 @@ from dataclasses import replace
 import numpy as np
 from PySide6.QtCore import QSettings
 
-from app.files.autosave import AUTOSAVE_NAME
 from app.files.session import read_session
 from app.model.seeds import SeedPairs
 
@@ -89,37 +88,77 @@ def test_autosave_is_written_while_unsaved_and_removed_on_close(qtbot, window):
     assert not path.exists()
 
 
-def test_a_new_window_recovers_the_autosave_of_a_killed_run(qtbot, window, tmp_path):
+def _killed(window) -> None:
+    """The viewer is "killed": it never closes normally, and its lock dies with its process."""
+    window.autosave.timer.stop()
+    window.autosave.lock.unlock()
+
+
+def _other_window(qtbot, tmp_path, name: str):
     from app.window.main_window import MainWindow
 
-    window.autosave.timer.setInterval(100)
-    seeds, mask = _edit(window)
-    qtbot.waitUntil(window.autosave.path.is_file, timeout=5000)
-    window.autosave.timer.stop()  # the first viewer is "killed": it never closes normally
-
-    settings = QSettings(str(tmp_path / "other.ini"), QSettings.Format.IniFormat)
+    settings = QSettings(str(tmp_path / f"{name}.ini"), QSettings.Format.IniFormat)
     other = MainWindow(settings=settings, assets=tmp_path / "assets", autosave_dir=tmp_path / "autosave")
     qtbot.addWidget(other)
     other.ask_save_changes = lambda: "discard"
+    return other
+
+
+def test_a_new_window_recovers_the_autosave_of_a_killed_run(qtbot, window, tmp_path):
+    window.autosave.timer.setInterval(100)
+    seeds, mask = _edit(window)
+    qtbot.waitUntil(window.autosave.path.is_file, timeout=5000)
+    left = window.autosave.path
+    _killed(window)
+
+    other = _other_window(qtbot, tmp_path, "other")
     asked = []
     other.ask_recover = lambda path: asked.append(path) or True
-    assert other.autosave.path == tmp_path / "autosave" / AUTOSAVE_NAME
+    assert other.autosave.path != left  # each window its own file
     assert other.offer_recovery()
-    assert asked == [other.autosave.path]
+    assert asked == [left]
     assert other.document.seeds == seeds
     assert np.array_equal(other.document.mask, mask)
     assert other.changes.unsaved() and other.session_path is None  # Ctrl+S asks where to save
     assert all(kind != "session" for kind, _p in other.recent.entries())
+    assert not left.exists() and other.autosave.path.is_file()  # the recovered state lives in its autosave
     other.close()
 
     # a declined recovery deletes the autosave; without one nothing is asked
-    third = MainWindow(settings=settings, assets=tmp_path / "assets", autosave_dir=tmp_path / "autosave")
-    qtbot.addWidget(third)
+    _edit(window)
+    window.autosave.lock.tryLock(0)
+    assert window.autosave.tick()
+    _killed(window)
+    third = _other_window(qtbot, tmp_path, "third")
     third.ask_recover = lambda path: False
     assert not third.offer_recovery()
-    assert not third.autosave.path.exists()
+    assert not window.autosave.path.exists()
     third.ask_recover = lambda path: (_ for _ in ()).throw(AssertionError("asked without an autosave"))
     assert not third.offer_recovery()
+    third.close()
+
+
+def test_two_viewers_keep_their_own_autosaves_and_both_are_offered(qtbot, window, tmp_path):
+    """Two windows open at once: neither writes over the other, a living one is not offered, and
+    when both were killed the next start offers each."""
+    first = _other_window(qtbot, tmp_path, "first")
+    second = _other_window(qtbot, tmp_path, "second")
+    for viewer, seeds in ((first, SeedPairs(((1, 1),))), (second, SeedPairs(((2, 2), (3, 3))))):
+        viewer.open_pair(*[window.document.path(role) for role in ("source", "target")])
+        viewer.document.set_seeds(seeds)
+        assert viewer.autosave.tick()
+    assert first.autosave.path != second.autosave.path
+    assert read_session(first.autosave.path).seeds != read_session(second.autosave.path).seeds
+    third = _other_window(qtbot, tmp_path, "third")
+    assert third.autosave.left() == []  # both viewers are alive: nothing to recover
+    _killed(first)
+    _killed(second)
+    asked = []
+    third.ask_recover = lambda path: asked.append(path) or len(asked) == 2  # the newest declined, the next taken
+    assert third.offer_recovery()
+    assert asked == [second.autosave.path, first.autosave.path]
+    assert third.document.seeds == SeedPairs(((1, 1),))
+    assert not first.autosave.path.exists() and not second.autosave.path.exists()
     third.close()
 
 
