@@ -44,6 +44,8 @@ from ..solver.gmds import GMDSOptions
 from ..typed import BoolArray, FloatArray, IndexArray
 
 __all__ = [
+    "CANCELLED",
+    "FrameCancelled",
     "FrameJob",
     "FrameOutcome",
     "SequenceProgress",
@@ -61,6 +63,10 @@ __all__ = [
 
 CHAIN_PAIRS = 8  # seed pairs carried from one frame to the next (the default coarse level size)
 POLL_SECONDS = 0.2  # longest wait between two reports of iter_sequence (its cancel latency)
+#: how often a running frame asks the scheduler whether its run was cancelled (between two solver
+#: reports): a cancelled task stops within about this long, instead of running to its end
+STOP_CHECK_SECONDS = 0.1
+CANCELLED = "cancelled: the run was stopped while this frame was being painted"
 REFERENCE_TEXTURE = "reference_texture.png"  # the one image every frame's material names
 
 
@@ -255,8 +261,32 @@ def _previous_seeds(previous: FrameJob, frame: TriMesh, reference: TriMesh, sett
                        settings.reference_mask is not None, CHAIN_PAIRS)
 
 
+class FrameCancelled(Exception):
+    """The run a frame belongs to was cancelled (raised between two solver reports)."""
+
+
+def _stop_check(name: str | None):
+    """A callable for :func:`~gmds_core.generators.drain` that raises :class:`FrameCancelled` once the
+    Dask event ``name`` is set, asking the scheduler at most every :data:`STOP_CHECK_SECONDS`."""
+    if name is None:
+        return None
+    from distributed import Event
+
+    event, asked = Event(name), [time.monotonic()]
+
+    def check(_report) -> None:
+        now = time.monotonic()
+        if now - asked[0] >= STOP_CHECK_SECONDS:
+            asked[0] = now
+            if event.is_set():
+                raise FrameCancelled
+
+    return check
+
+
 def paint_frame_job(job: FrameJob, reference_oracle: CachedOracle, settings: SequenceSettings,
-                    previous: FrameJob | None = None, after: object = None) -> FrameOutcome:
+                    previous: FrameJob | None = None, after: object = None, stop: str | None = None
+                    ) -> FrameOutcome:
     """Paint one frame and write its results; the task every worker runs.
 
     Parameters
@@ -269,6 +299,9 @@ def paint_frame_job(job: FrameJob, reference_oracle: CachedOracle, settings: Seq
         With ``settings.chain``: the frame whose result seeds this one.
     after : object
         Ignored; the previous task's outcome, so that Dask runs the chain in order.
+    stop : str, optional
+        Name of the Dask event that cancels the run: the frame stops at its next solver report
+        after it is set, and writes nothing (:data:`CANCELLED` in ``error``).
 
     Returns
     -------
@@ -293,7 +326,11 @@ def paint_frame_job(job: FrameJob, reference_oracle: CachedOracle, settings: Seq
                                  reference_mask=settings.reference_mask,
                                  reference_colors=settings.reference_colors,
                                  reference_oracle=reference_oracle, frame_oracle=frame_oracle, seeds=seeds)
-        painted = drain(steps)
+        try:
+            painted = drain(steps, _stop_check(stop))
+        except FrameCancelled:
+            steps.close()
+            return FrameOutcome(job.index, job.path.name, CANCELLED, time.perf_counter() - start, seeded=seeded)
         if painted.colors is not None:
             write_textured_obj(painted.mesh, job.obj_path, vertex_colors=painted.colors)
         else:
@@ -484,17 +521,18 @@ def iter_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: Sequen
         for job in todo:
             yield finished(paint_frame_job(job, oracle, settings, previous_of[job.index]))
         return tuple(outcomes)
-    from distributed import wait
+    from distributed import Event, wait
 
     shipped = client.scatter(oracle, broadcast=True, hash=False)
+    stop = f"gmds-sequence-stop-{uuid.uuid4().hex}"  # set when the run ends early: running frames stop
     job_of, last = {}, None
     for job in todo:
         if settings.chain:
-            last = client.submit(paint_frame_job, job, shipped, settings, previous_of[job.index], last,
+            last = client.submit(paint_frame_job, job, shipped, settings, previous_of[job.index], last, stop,
                                  pure=False, key=_task_key(job))
             job_of[last] = job
         else:
-            job_of[client.submit(paint_frame_job, job, shipped, settings, pure=False,
+            job_of[client.submit(paint_frame_job, job, shipped, settings, None, None, stop, pure=False,
                                  key=_task_key(job))] = job
     pending = set(job_of)
     try:
@@ -507,7 +545,9 @@ def iter_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: Sequen
             for future in sorted(ready, key=lambda f: job_of[f].index):
                 pending.discard(future)
                 yield finished(_outcome(future, job_of[future]))
-    finally:  # pending tasks are never started; results and the shipped oracle leave the cluster
+    finally:  # pending tasks are never started, running ones stop; results and the oracle leave the cluster
+        if pending:
+            Event(stop, client=client).set()
         client.cancel([*job_of, shipped])
     return tuple(outcomes)
 

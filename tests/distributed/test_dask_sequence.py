@@ -182,3 +182,39 @@ def test_an_output_folder_holding_the_frames_is_refused(scene):
     _, _, frames = scene
     with pytest.raises(GMDSError, match="the output folder holds the frames"):
         frame_jobs(frames, frames[0].parent)
+
+
+def test_a_cancelled_run_stops_its_running_frames_within_a_second(scene, client, tmp_path):
+    """Closing the run sets its stop event: the frames being painted return at their next solver
+    report (before, a running task went on until its end, about 4 s, since a worker thread cannot
+    be killed), and write nothing. Reports come every 0.1 s or less in the iterations; the first
+    stages of a frame have longer gaps (the eigenpairs 0.4 s alone, 0.9 s in a worker's first
+    frame, about 2 s with two workers on two loaded cores), where a cancel waits for the stage."""
+    import time
+
+    from gmds_core.sequence.distributed import CANCELLED, iter_sequence
+
+    def executing() -> int:
+        return sum(client.run(lambda dask_worker: dask_worker.state.executing_count).values())
+
+    _, reference, frames = scene
+    out = tmp_path / "stopped"
+    out.mkdir()
+    slow = SequenceSettings(GMDSOptions(max_iterations=400, tolerance=1e-12))  # far longer than the wait below
+    steps = iter_sequence(reference, frame_jobs(frames, out), slow, client, poll=0.05)
+    started = None
+    for progress in steps:
+        assert progress.latest is None, "a frame finished before the run was cancelled"
+        if started is None and executing() == len(frames):
+            started = time.monotonic()
+        if started is not None and time.monotonic() - started > 6.0:  # both in their iterations
+            break
+    closed = time.monotonic()
+    steps.close()
+    while executing() and time.monotonic() - closed < 10:
+        time.sleep(0.02)
+    stopped_after = time.monotonic() - closed
+    assert executing() == 0
+    assert stopped_after < 1.0, f"the running frames stopped {stopped_after:.2f} s after the cancel"
+    assert not list(out.glob("*.npz")) and not list(out.glob("*.obj"))
+    assert CANCELLED.startswith("cancelled")
