@@ -14,7 +14,14 @@ from pathlib import Path
 from ..calculus.blending import insert_frames
 from ..errors import GMDSError
 from ..io.vertex_files import read_mask
-from ..sequence.distributed import SequenceSettings, dask_client, frame_jobs, run_sequence, with_texture_file
+from ..sequence.distributed import (
+    SequenceSettings,
+    TLSFiles,
+    dask_client,
+    frame_jobs,
+    run_sequence,
+    with_texture_file,
+)
 from ..sequence.local import frames_in_folder, iter_texture_propagation
 from .calculus_io import add_texture_options, dense_map_of, paint, write_result
 from .solving import add_solver_options, options_from_args, read_input
@@ -80,6 +87,10 @@ def _wants_dask(args) -> bool:
         For ``--chain`` or ``--cache`` without a cluster, or with ``--insert``.
     """
     dask = args.workers is not None or args.scheduler is not None
+    if args.scheduler is None:
+        for flag, value in (("--tls-ca-file", args.tls_ca_file), ("--tls-cert", args.tls_cert), ("--tls-key", args.tls_key)):
+            if value:
+                raise GMDSError(f"{flag} goes with --scheduler tls://ADDRESS")
     if not dask:
         for flag, value in (("--chain", args.chain), ("--cache", args.cache)):
             if value:
@@ -99,7 +110,7 @@ def _run_on_dask(args, reference, colors, frames: list[Path], mask, out: Path) -
     failed, skipped, painted = [], 0, 0
     bar = tqdm(total=len(jobs), file=sys.stderr, unit="frame", dynamic_ncols=True, disable=None)
     try:
-        with dask_client(args.workers, args.scheduler) as client:
+        with dask_client(args.workers, args.scheduler, TLSFiles(args.tls_ca_file, args.tls_cert, args.tls_key)) as client:
             for outcome in run_sequence(reference, jobs, settings, client):
                 if outcome.error is not None:
                     failed.append(outcome)
@@ -137,6 +148,9 @@ def add_sequence_command(sub: argparse._SubParsersAction) -> None:
     where = g.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="start a local Dask cluster of N worker processes")
     where.add_argument("--scheduler", help="use a running Dask cluster, e.g. tcp://host:8786")
+    g.add_argument("--tls-ca-file", help="with a tls:// scheduler: the certificate authority (PEM)")
+    g.add_argument("--tls-cert", help="with a tls:// scheduler: this client's certificate (PEM)")
+    g.add_argument("--tls-key", help="with a tls:// scheduler: the key of --tls-cert (PEM)")
     g.add_argument("--chain", action="store_true",
                    help="seed each frame with the previous frame's result (in order, not in parallel)")
     g.add_argument("--cache", help="folder of geodesic rows kept by mesh content (reused by reruns)")

@@ -50,6 +50,7 @@ __all__ = [
     "FrameOutcome",
     "SequenceProgress",
     "SequenceSettings",
+    "TLSFiles",
     "chain_seeds",
     "dask_client",
     "frame_jobs",
@@ -348,8 +349,47 @@ def paint_frame_job(job: FrameJob, reference_oracle: CachedOracle, settings: Seq
     return FrameOutcome(job.index, job.path.name, None, time.perf_counter() - start, seeded=seeded)
 
 
+@dataclass(frozen=True)
+class TLSFiles:
+    """The certificate files of a client of a TLS scheduler (Dask's ``distributed.comm.tls`` settings).
+
+    Attributes
+    ----------
+    ca_file, cert, key : str or None
+        The certificate authority, the client's certificate and its key (PEM files). Left out,
+        they come from Dask's configuration (``distributed.comm.tls.ca-file``, ``.client.cert``,
+        ``.client.key``, e.g. in ``~/.config/dask/distributed.yaml``).
+    """
+
+    ca_file: str | None = None
+    cert: str | None = None
+    key: str | None = None
+
+    def security(self):
+        """A ``distributed.Security`` for these files, or None when neither they nor the configuration name any.
+
+        Raises
+        ------
+        GMDSError
+            A named file that is not there.
+        """
+        import dask
+        from distributed import Security
+
+        for flag, path in (("--tls-ca-file", self.ca_file), ("--tls-cert", self.cert), ("--tls-key", self.key)):
+            if path is not None and not Path(path).is_file():
+                raise GMDSError(f"{flag} {path}: no such file")
+        ca_file = self.ca_file or dask.config.get("distributed.comm.tls.ca-file", None)
+        cert = self.cert or dask.config.get("distributed.comm.tls.client.cert", None)
+        key = self.key or dask.config.get("distributed.comm.tls.client.key", None)
+        if not (ca_file and cert):
+            return None
+        return Security(tls_ca_file=ca_file, tls_client_cert=cert, tls_client_key=key, require_encryption=True)
+
+
 @contextmanager
-def dask_client(workers: int | None = None, scheduler: str | None = None) -> Iterator[object]:
+def dask_client(workers: int | None = None, scheduler: str | None = None,
+                tls: TLSFiles | None = None) -> Iterator[object]:
     """A Dask client: on an existing cluster, or on a local one started (and stopped) here.
 
     Parameters
@@ -357,20 +397,29 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
     workers : int, optional
         Worker processes of the local cluster (one thread each, loopback only); default 1.
     scheduler : str, optional
-        Address of a running scheduler, e.g. ``tcp://10.0.0.5:8786``.
+        Address of a running scheduler, e.g. ``tcp://10.0.0.5:8786`` or ``tls://10.0.0.5:8786``.
+    tls : TLSFiles, optional
+        Certificates for a ``tls://`` scheduler (else Dask's configuration's).
 
     Raises
     ------
     GMDSError
-        When the scheduler cannot be reached or ``workers`` is below 1.
+        When the scheduler cannot be reached, a ``tls://`` one has no certificates to connect
+        with, or ``workers`` is below 1.
     """
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
+        security = (tls or TLSFiles()).security()
+        if scheduler.startswith("tls://") and security is None:
+            raise GMDSError(f"--scheduler {scheduler} is a TLS scheduler: give --tls-ca-file and --tls-cert "
+                            "(and --tls-key unless the certificate holds it), or set distributed.comm.tls in a "
+                            "Dask configuration file")
         try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise GMDSError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({exc})") from None
+            client = Client(scheduler, timeout="10s", security=security)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise GMDSError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({first})") from None
         try:
             yield client
         finally:
