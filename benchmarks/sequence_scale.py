@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from gmds_core import GMDSOptions, TriMesh, load_correspondence, projection_uv, read_mesh, write_mesh
-from gmds_core.sequence.distributed import SequenceSettings, dask_client, frame_jobs, run_sequence
+from gmds_core.sequence.dask_cluster import dask_client
+from gmds_core.sequence.distributed import SequenceSettings, frame_jobs, run_sequence
 
 FACES = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "faces"
 

@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 
 from gmds_core import GMDSError, GMDSOptions, IterationReport
+from gmds_core.sequence.dask_cluster import dask_client
 from gmds_core.sequence.distributed import (
     FrameOutcome,
     SequenceProgress,
     SequenceSettings,
-    dask_client,
     frame_jobs,
     iter_sequence,
     read_painted_frame,

@@ -14,14 +14,8 @@ from pathlib import Path
 from ..calculus.blending import insert_frames
 from ..errors import GMDSError
 from ..io.vertex_files import read_mask
-from ..sequence.distributed import (
-    SequenceSettings,
-    TLSFiles,
-    dask_client,
-    frame_jobs,
-    run_sequence,
-    with_texture_file,
-)
+from ..sequence.dask_cluster import TLSFiles, dask_client
+from ..sequence.distributed import SequenceSettings, frame_jobs, run_sequence, with_texture_file
 from ..sequence.local import frames_in_folder, iter_texture_propagation
 from .calculus_io import add_texture_options, dense_map_of, paint, write_result
 from .solving import add_solver_options, options_from_args, read_input

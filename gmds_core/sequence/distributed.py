@@ -28,7 +28,6 @@ import os
 import time
 import uuid
 from collections.abc import Generator, Iterator, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -42,6 +41,7 @@ from ..mesh import TriMesh
 from ..solver.correspondence import load_correspondence
 from ..solver.gmds import GMDSOptions
 from ..typed import BoolArray, FloatArray, IndexArray
+from .dask_cluster import check_workers_see
 
 __all__ = [
     "CANCELLED",
@@ -50,9 +50,7 @@ __all__ = [
     "FrameOutcome",
     "SequenceProgress",
     "SequenceSettings",
-    "TLSFiles",
     "chain_seeds",
-    "dask_client",
     "frame_jobs",
     "iter_sequence",
     "paint_frame_job",
@@ -349,90 +347,6 @@ def paint_frame_job(job: FrameJob, reference_oracle: CachedOracle, settings: Seq
     return FrameOutcome(job.index, job.path.name, None, time.perf_counter() - start, seeded=seeded)
 
 
-@dataclass(frozen=True)
-class TLSFiles:
-    """The certificate files of a client of a TLS scheduler (Dask's ``distributed.comm.tls`` settings).
-
-    Attributes
-    ----------
-    ca_file, cert, key : str or None
-        The certificate authority, the client's certificate and its key (PEM files). Left out,
-        they come from Dask's configuration (``distributed.comm.tls.ca-file``, ``.client.cert``,
-        ``.client.key``, e.g. in ``~/.config/dask/distributed.yaml``).
-    """
-
-    ca_file: str | None = None
-    cert: str | None = None
-    key: str | None = None
-
-    def security(self):
-        """A ``distributed.Security`` for these files, or None when neither they nor the configuration name any.
-
-        Raises
-        ------
-        GMDSError
-            A named file that is not there.
-        """
-        import dask
-        from distributed import Security
-
-        for flag, path in (("--tls-ca-file", self.ca_file), ("--tls-cert", self.cert), ("--tls-key", self.key)):
-            if path is not None and not Path(path).is_file():
-                raise GMDSError(f"{flag} {path}: no such file")
-        ca_file = self.ca_file or dask.config.get("distributed.comm.tls.ca-file", None)
-        cert = self.cert or dask.config.get("distributed.comm.tls.client.cert", None)
-        key = self.key or dask.config.get("distributed.comm.tls.client.key", None)
-        if not (ca_file and cert):
-            return None
-        return Security(tls_ca_file=ca_file, tls_client_cert=cert, tls_client_key=key, require_encryption=True)
-
-
-@contextmanager
-def dask_client(workers: int | None = None, scheduler: str | None = None,
-                tls: TLSFiles | None = None) -> Iterator[object]:
-    """A Dask client: on an existing cluster, or on a local one started (and stopped) here.
-
-    Parameters
-    ----------
-    workers : int, optional
-        Worker processes of the local cluster (one thread each, loopback only); default 1.
-    scheduler : str, optional
-        Address of a running scheduler, e.g. ``tcp://10.0.0.5:8786`` or ``tls://10.0.0.5:8786``.
-    tls : TLSFiles, optional
-        Certificates for a ``tls://`` scheduler (else Dask's configuration's).
-
-    Raises
-    ------
-    GMDSError
-        When the scheduler cannot be reached, a ``tls://`` one has no certificates to connect
-        with, or ``workers`` is below 1.
-    """
-    from distributed import Client, LocalCluster
-
-    if scheduler is not None:
-        security = (tls or TLSFiles()).security()
-        if scheduler.startswith("tls://") and security is None:
-            raise GMDSError(f"--scheduler {scheduler} is a TLS scheduler: give --tls-ca-file and --tls-cert "
-                            "(and --tls-key unless the certificate holds it), or set distributed.comm.tls in a "
-                            "Dask configuration file")
-        try:
-            client = Client(scheduler, timeout="10s", security=security)
-        except (OSError, TimeoutError, ValueError, TypeError) as exc:
-            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise GMDSError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({first})") from None
-        try:
-            yield client
-        finally:
-            client.close()
-        return
-    workers = 1 if workers is None else workers
-    if workers < 1:
-        raise GMDSError(f"--workers {workers}: give at least 1 worker")
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster, Client(cluster) as client:
-        yield client
-
-
 def _task_key(job: FrameJob) -> str:
     return f"gmds-frame-{job.index}-{uuid.uuid4().hex[:12]}"  # readable on the dashboard, unique per run
 
@@ -572,6 +486,7 @@ def iter_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: Sequen
         return tuple(outcomes)
     from distributed import Event, wait
 
+    check_workers_see(client, todo)
     shipped = client.scatter(oracle, broadcast=True, hash=False)
     stop = f"gmds-sequence-stop-{uuid.uuid4().hex}"  # set when the run ends early: running frames stop
     job_of, last = {}, None
