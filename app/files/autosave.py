@@ -97,7 +97,6 @@ class Autosave(QObject):
         #: held while the window lives: a killed window's autosave is the one whose lock is free
         self.lock = _lock_of(self.path)
         self._session, self._unsaved = session, unsaved
-        self._wrote = False
         self.timer = QTimer(self)
         self.timer.setInterval(interval_ms)
         self.timer.timeout.connect(self.tick)
@@ -119,7 +118,6 @@ class Autosave(QObject):
         except (OSError, GMDSError) as exc:
             self.failed.emit(f"{self.path}: {exc}")
             return False
-        self._wrote = True
         self.written.emit(str(self.path))
         return True
 
@@ -127,6 +125,5 @@ class Autosave(QObject):
         """Delete this window's autosave, stop the timer and free the lock (a normal close)."""
         self.timer.stop()
         self.path.unlink(missing_ok=True)
-        self._wrote = False
         if self.lock.isLocked():
             self.lock.unlock()

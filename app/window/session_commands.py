@@ -119,8 +119,9 @@ class SessionCommands:
             self.changes.mark_saved()
             self.recent.add("session", path)
             self.progress.log(f"session {path} opened")
-        for line in located:  # the file still names the old place until it is saved again
+        if located:  # the file still names the old place until it is saved again
             self.changes.mark_unsaved()
+        for line in located:
             self.progress.log(f"{line}: save the session (Ctrl+S) to keep the new place")
         self.title.refresh()
         if session.result is not None:
