@@ -3,6 +3,7 @@ two quick runs."""
 
 from __future__ import annotations
 
+import gc
 from dataclasses import replace
 
 import numpy as np
@@ -159,7 +160,9 @@ def test_two_viewers_keep_their_own_autosaves_and_both_are_offered(qtbot, window
     assert asked == [second.autosave.path, first.autosave.path]
     assert third.document.seeds == SeedPairs(((1, 1),))
     assert not first.autosave.path.exists() and not second.autosave.path.exists()
-    third.close()
+    for viewer in (first, second, third):  # their render windows freed here, on the GUI thread
+        viewer.close()
+    gc.collect()
 
 
 def test_closing_during_a_run_ends_the_run_and_its_thread(qtbot, window):
