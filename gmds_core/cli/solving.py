@@ -36,6 +36,9 @@ def add_solver_options(parser: argparse.ArgumentParser, title: str = "matching")
                    help="skip the region re-seating and the spectral re-alignment (automatic mode)")
     g.add_argument("--no-refine", action="store_true",
                    help="keep the eq. (6) map of every vertex, without the spectral refinement")
+    g.add_argument("--coarse-vertices", type=int, default=GMDSOptions.coarse_mesh_vertices, metavar="N",
+                   help="match meshes of over 2N vertices on decimated copies of about N vertices and carry the "
+                        "map to every full vertex (0: always at full resolution)")
     g.add_argument("--seed", type=int, default=GMDSOptions.seed, help="random seed")
     g.add_argument("--largest-component", action="store_true", help="keep only the largest connected piece")
 
@@ -45,7 +48,7 @@ def options_from_args(args: argparse.Namespace, *, dense: bool, **fields) -> GMD
     return GMDSOptions(
         n_samples=args.samples, levels=args.levels, p=args.p, optimizer=args.optimizer,
         max_iterations=args.iterations, geodesics=args.geodesics, dense=dense, refine=not args.no_refine,
-        seed=args.seed, **fields,
+        coarse_mesh_vertices=args.coarse_vertices, seed=args.seed, **fields,
     ).with_commute_time(not args.geodesic_stress_only).with_basin_escapes(not args.no_basin_escapes)
 
 

@@ -24,6 +24,7 @@ from ..spectral.signatures import SIGNATURE_MODES
 from ..surface_points import SurfacePoints
 from ..typed import BoolArray, IndexArray
 from .correspondence import Correspondence, LevelRecord
+from .decimated import iter_on_decimated_copies, needs_decimation
 from .dense_map import dense_map
 from .embedding_stress import embedding_distances
 from .initialization import coarse_assignments, distance_quantiles, interpolate_points
@@ -111,8 +112,11 @@ def iter_match(
     12 s horse match on two cores (the Laplacian eigen-solve, one large
     computation before any fast marching, takes every core).
     """
+    options = options or GMDSOptions()
     with threadpool_limits(limits=1, user_api="blas"):
-        return (yield from _solve(problem, options or GMDSOptions(), source_oracle, target_oracle))
+        if needs_decimation(problem, options):
+            return (yield from iter_on_decimated_copies(problem, options, lambda p, o: _solve(p, o, None, None)))
+        return (yield from _solve(problem, options, source_oracle, target_oracle))
 
 
 def _solve(problem, options, source_oracle, target_oracle):

@@ -108,6 +108,12 @@ class GMDSOptions:
         the full surface, or (when only the cropped one is trusted) the boundary test.
     dense : bool
         Also map every source vertex.
+    coarse_mesh_vertices : int
+        A mesh of over twice this many vertices is matched on a decimated copy of about this
+        many (:mod:`~gmds_core.solver.decimated`), refinement included, and the map then
+        carried to every vertex of the full meshes; 0 matches the meshes as they are. The
+        copies keep the rows few and short: 6,000 is a little over the faust_r scans' 5,000,
+        on which the map is as good as on the full meshes.
     refine : bool
         Refine the map of every source vertex in the Laplacian eigenbases after eq. (6)
         (:mod:`~gmds_core.spectral.refine`, ZoomOut-style spectral upsampling from the GMDS map);
@@ -150,6 +156,7 @@ class GMDSOptions:
     realign_points: int = 48
     mask_criterion: str = "full"
     dense: bool = False
+    coarse_mesh_vertices: int = 6000
     refine: bool = True
     second_start: bool = True
     seed: int = 0
@@ -174,6 +181,8 @@ class GMDSOptions:
             (self.commute_modes >= 1, "commute_modes must be at least 1"),
             (self.repair_ratio == 0 or self.repair_ratio > 1, "repair_ratio must be 0 (off) or over 1"),
             (self.repair_points >= 1 and self.repair_starts >= 1, "repair_points and repair_starts must be at least 1"),
+            (self.coarse_mesh_vertices == 0 or self.coarse_mesh_vertices >= 500,
+             f"coarse_mesh_vertices must be 0 (off) or at least 500, got {self.coarse_mesh_vertices}"),
             (self.realign_points >= 0, "realign_points must be >= 0 (0 turns the re-alignment off)"),
             (not (self.optimizer == "block" and np.isinf(self.p)),
              "the block-coordinate optimizer needs a finite p: the max does not split by point"),

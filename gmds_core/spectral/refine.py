@@ -30,7 +30,7 @@ from ..surface_points import SurfacePoints, carry_values
 from ..typed import BoolArray, FloatArray
 from .laplacian import laplacian_eigenpairs
 
-__all__ = ["RefineOptions", "RefineReport", "iter_refine", "nearest_rows", "refine_map"]
+__all__ = ["RefineOptions", "RefineReport", "iter_refine", "nearest_on_fans", "nearest_rows", "refine_map"]
 
 #: fewest fitted source (and target) vertices per eigenfunction of the basis
 MIN_VERTICES_PER_MODE = 5
@@ -334,17 +334,27 @@ def iter_refine(
                                      points.nearest_vertices(target), sizes, options.orthogonal, moving=fitted)
     refined = SurfacePoints.from_vertices(target, vertices)
     if options.sub_vertex:
-        refined = _project_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)
+        refined = nearest_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)
     faces = np.where(fitted, refined.faces, points.faces)
     bary = np.where(fitted[:, None], refined.bary, points.bary)
     return SurfacePoints(faces, bary)
 
 
-def _project_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, vertices) -> SurfacePoints:
-    """For each query, the nearest point (in spectral coordinates) of the triangles around its vertex.
+def nearest_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, vertices) -> SurfacePoints:
+    """For each query, the nearest point of the triangles around its vertex, in the given coordinates.
 
-    Each triangle is the affine image of its corners' coordinates; the nearest point of a
-    triangle to a query is the clamped least-squares solution over its two edge vectors.
+    Each triangle is the affine image of its corners' coordinates (spectral coordinates here; the
+    positions, for the closest point in space); the nearest point of a triangle to a query is
+    the clamped least-squares solution over its two edge vectors.
+
+    Parameters
+    ----------
+    target : TriMesh
+    phi_t : (M_t, k) float
+        Coordinates of the target's vertices.
+    query : (n, k) float
+    vertices : (n,) int
+        The target vertex whose fan is searched for each query.
     """
     offsets, face_of = target.vertex_faces  # faces around each vertex, compressed
     faces, bary = _nearest_on_fans(np.ascontiguousarray(phi_t), np.ascontiguousarray(query),

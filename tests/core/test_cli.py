@@ -73,6 +73,7 @@ def test_seeds_and_mask_files(demo, tmp_path):
         (["match", "{src}", "{tgt}", "-o", "x.npz", "--seeds", "1,2:3"], "--seeds"),
         (["match", "{src}", "{tgt}", "-o", "x.npz", "--mask-source", "nope.txt"], "no such mask file"),
         (["evaluate", "nope.npz", "{src}", "{tgt}"], "no such correspondence file"),
+        (["match", "{src}", "{tgt}", "-o", "x.npz", "--coarse-vertices", "100"], "at least 500"),
     ],
 )
 def test_bad_arguments_end_with_one_line_and_nonzero_exit(demo, tmp_path, capsys, args, message, monkeypatch):
@@ -82,6 +83,20 @@ def test_bad_arguments_end_with_one_line_and_nonzero_exit(demo, tmp_path, capsys
     err = capsys.readouterr().err.strip().splitlines()
     assert code != 0
     assert message in err[-1] and err[-1].startswith("gmds: error:")
+
+
+def test_coarse_vertices_match_a_decimated_copy_and_map_every_full_vertex(demo, tmp_path, capsys):
+    src, tgt = demo
+    out = tmp_path / "coarse.npz"
+    assert main(["match", str(src), str(tgt), "-o", str(out), "--samples", "30", "--levels", "2", "--dense",
+                 "--coarse-vertices", "1000"]) == 0
+    source, target = read_mesh(src), read_mesh(tgt)
+    assert source.n_vertices > 2000  # so the copies are made
+    corr = load_correspondence(out)
+    assert len(corr.dense) == source.n_vertices and corr.dense.faces.max() < target.n_faces
+    # one vertex order; measured 0.017 on copies of 1,000 vertices (0.001 at full resolution)
+    off = np.linalg.norm(corr.dense.to_cartesian(target) - target.vertices, axis=1)
+    assert np.median(off) < 0.03 * np.sqrt(target.area)
 
 
 @pytest.mark.parametrize("flag, samples, levels, off", [

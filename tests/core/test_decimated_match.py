@@ -1,0 +1,137 @@
+"""Large meshes matched on decimated copies (gmds_core/solver/decimated.py)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import trimesh
+
+from gmds_core import GeodesicOracle, GMDSOptions, GMDSProblem, TriMesh, iter_match, read_mesh
+from gmds_core.errors import GMDSError
+from gmds_core.io.ground_truth import read_template_truth
+from gmds_core.shapes import icosphere, midpoint_subdivide
+from gmds_core.solver.decimated import coarse_problem, decimated_copy, needs_decimation
+from gmds_core.solver.evaluation import evaluate_truth
+from gmds_core.surface_points import SurfacePoints
+
+from ..conftest import DATA, needs_data
+
+
+def _run(steps):
+    """The reports of a generator and what it returns."""
+    reports = []
+    while True:
+        try:
+            reports.append(next(steps))
+        except StopIteration as done:
+            return reports, done.value
+
+
+def _loop_subdivided(mesh: TriMesh, iterations: int = 1) -> TriMesh:
+    """Loop subdivision: the old vertices keep their indices (smoothed), the new ones come after."""
+    vertices, faces = trimesh.remesh.subdivide_loop(mesh.vertices, mesh.faces, iterations=iterations)
+    return TriMesh(vertices, faces, name=mesh.name)
+
+
+@pytest.fixture(scope="module")
+def sphere_copy():
+    return decimated_copy(icosphere(5), 1000)  # 10,242 vertices to about 1,000
+
+
+def test_a_sphere_is_decimated_to_about_the_size_asked_with_well_shaped_triangles(sphere_copy):
+    coarse = sphere_copy.coarse
+    assert 900 <= coarse.n_vertices <= 1100
+    edges = np.unique(np.sort(coarse.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    assert coarse.n_vertices - len(edges) + coarse.n_faces == 2  # still one closed sphere
+    assert np.allclose(np.linalg.norm(coarse.vertices, axis=1), 1.0, atol=0.01)
+    corners = coarse.vertices[coarse.faces]
+    edges = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2)
+    double_area = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+    assert (double_area / edges.max(axis=1) ** 2).min() > 0.2  # 0.87 for an equilateral triangle
+    assert coarse.area == pytest.approx(sphere_copy.full.area, rel=0.01)
+
+
+def test_the_copy_and_the_full_mesh_are_linked_by_nearest_vertices(sphere_copy):
+    full, coarse = sphere_copy.full, sphere_copy.coarse
+    to_full = sphere_copy.to_full
+    assert to_full.shape == (coarse.n_vertices,) and len(np.unique(to_full)) == coarse.n_vertices
+    spacing = np.sqrt(full.area / full.n_vertices)
+    assert np.linalg.norm(full.vertices[to_full] - coarse.vertices, axis=1).max() < spacing
+    assert np.array_equal(sphere_copy.to_coarse(to_full), np.arange(coarse.n_vertices))
+
+
+def test_points_of_the_copy_are_lifted_onto_the_full_surface(sphere_copy, rng):
+    coarse, full = sphere_copy.coarse, sphere_copy.full
+    faces = rng.integers(coarse.n_faces, size=200)
+    bary = rng.dirichlet(np.ones(3), size=200)
+    on_copy = SurfacePoints(faces, bary)
+    lifted = sphere_copy.lift(on_copy)
+    assert np.all(lifted.faces < full.n_faces) and np.allclose(lifted.bary.sum(axis=1), 1.0)
+    positions = lifted.to_cartesian(full)
+    assert np.allclose(np.linalg.norm(positions, axis=1), 1.0, atol=0.002)  # on the full surface
+    assert np.linalg.norm(positions - on_copy.to_cartesian(coarse), axis=1).max() < 0.01  # and at the same place
+
+
+def test_a_small_mesh_is_its_own_copy():
+    mesh = icosphere(3)  # 642 vertices
+    copy = decimated_copy(mesh, 500)
+    assert copy.coarse is mesh and np.array_equal(copy.to_full, np.arange(mesh.n_vertices))
+    assert not needs_decimation(GMDSProblem(mesh, mesh), GMDSOptions(coarse_mesh_vertices=500))
+    assert needs_decimation(GMDSProblem(mesh, icosphere(4)), GMDSOptions(coarse_mesh_vertices=500))
+    assert not needs_decimation(GMDSProblem(mesh, icosphere(4)), GMDSOptions(coarse_mesh_vertices=0))
+
+
+def test_a_copy_of_too_few_vertices_is_refused():
+    with pytest.raises(GMDSError, match="coarse_mesh_vertices must be 0 .off. or at least 500"):
+        GMDSOptions(coarse_mesh_vertices=100)
+
+
+def test_a_mesh_split_at_its_edge_midpoints_keeps_its_full_resolution():
+    """Every new vertex lies in an old triangle's plane, where no quadric error guides the
+    decimation: a sphere of 642 vertices split to 2,562 and decimated to 1,000 is left with
+    triangles of no area, and the mesh is matched as it is."""
+    sphere = icosphere(3)
+    mesh = TriMesh(*midpoint_subdivide(sphere.vertices, sphere.faces))
+    assert decimated_copy(mesh, 1000).coarse is mesh
+
+
+def test_the_problem_on_the_copies_carries_seeds_and_mask(sphere_copy):
+    full = sphere_copy.full
+    mask = full.vertices[:, 2] > 0.5
+    assert not mask[sphere_copy.to_full[[0, 2, 3]]].any()
+    seeds = sphere_copy.to_full[[0, 2, 3]]
+    problem = coarse_problem(GMDSProblem(full, full, mask, seeds, seeds), sphere_copy, sphere_copy)
+    assert problem.source is sphere_copy.coarse and problem.target is sphere_copy.coarse
+    assert np.array_equal(problem.seed_source, [0, 2, 3]) and np.array_equal(problem.seed_target, [0, 2, 3])
+    height = sphere_copy.coarse.vertices[:, 2]
+    clear = np.abs(height - 0.5) > np.sqrt(full.area / full.n_vertices)  # off the mask's rim
+    assert np.array_equal(problem.source_mask[clear], height[clear] > 0.5)
+
+
+@needs_data
+@pytest.mark.slow
+def test_a_subdivided_faust_r_pair_is_matched_on_copies_and_mapped_at_every_full_vertex():
+    """faust_r line 10 (tr_reg_005 -> tr_reg_025, own triangulations) Loop-subdivided to about
+    20,000 vertices and matched on copies of 3,000: measured 0.0127 direct error at the 5,000
+    template points, as on the native meshes (0.0128; docs/benchmarks.md)."""
+    folder = DATA / "faust_r"
+    pair = (folder / "pairs.txt").read_text().split("\n")[10].split()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the scans have vertices at one position
+        source, target = (_loop_subdivided(read_mesh(folder / f"meshes/{name}.off")) for name in pair)
+    corres = folder / "corres"
+    truth = read_template_truth(corres / f"{pair[0]}.vts", corres / f"{pair[1]}.vts", source, target)
+    options = GMDSOptions(coarse_mesh_vertices=3000, dense=True)
+    reports, corr = _run(iter_match(GMDSProblem(source, target), options))
+
+    assert "decimating" in reports[0].message
+    with_samples = [r for r in reports if r.source_vertices is not None]
+    assert with_samples and all(r.source_vertices.max() < source.n_vertices for r in with_samples)
+    assert all(r.points.faces.max() < target.n_faces for r in reports if r.points is not None)
+    assert corr.source_vertices.max() < source.n_vertices and corr.target_points.faces.max() < target.n_faces
+    assert all(level.final.faces.max() < target.n_faces for level in corr.levels)
+    assert len(corr.dense) == source.n_vertices and np.isfinite(corr.dense.bary).all()
+    report = evaluate_truth(GeodesicOracle(target), truth, corr.dense)
+    assert report.mean < 0.016 and not report.flipped
