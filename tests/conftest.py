@@ -11,6 +11,22 @@ DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="../shared/data is not beside the checkout")
 
 
+def faust_mesh(name: str):
+    """A faust_r scan by name (``tr_reg_002``)."""
+    import warnings
+
+    from gmds_core import read_mesh
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the faust_r files have vertices at one position
+        return read_mesh(DATA / f"faust_r/meshes/{name}.off")
+
+
+def faust_template(name: str, mirrored: bool = False) -> np.ndarray:
+    """0-based vertex ids of a faust_r scan's template points (``.vts``; ``.sym.vts`` mirrored)."""
+    return np.loadtxt(DATA / f"faust_r/corres/{name}{'.sym' if mirrored else ''}.vts", dtype=np.int64) - 1
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)

@@ -6,6 +6,7 @@ point, the return value the :class:`Correspondence`); ``match`` runs it to the e
 
 from __future__ import annotations
 
+import itertools
 import os
 from collections.abc import Generator
 from dataclasses import replace
@@ -31,7 +32,7 @@ from .initialization import coarse_assignments, distance_quantiles, interpolate_
 from .levels import LevelSolver
 from .options import GMDSOptions
 from .orientation import orientation_agreement
-from .partial import boundary_weights, consistency_weights, crop
+from .partial import boundary_weights, coarse_away_from_cuts, consistency_weights, crop
 from .problem import GMDSProblem, IterationReport
 from .quality import DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
 from .second_start import better_map, iter_signature_map, preference_keys, score_map
@@ -56,6 +57,8 @@ def _source_setup(problem: GMDSProblem, options: GMDSOptions, rng, full: Geodesi
         if n > source.n_vertices:
             raise GMDSError(f"{n} samples asked but {source.name} has only {source.n_vertices} vertices")
         samples = farthest_point_sampling(full, n, rng=rng)
+        if problem.partial_source:
+            samples = coarse_away_from_cuts(full, samples, min(options.coarse_points, n))
         return full, samples, full.pairwise(samples), np.ones((n, n))
     cropped, ids = crop(source, problem.source_mask)
     if n > cropped.n_vertices:
@@ -123,6 +126,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     """The body of :func:`iter_match`."""
     rng = np.random.default_rng(options.seed)
     target = problem.target
+    partial = problem.partial_source
     yield IterationReport("geodesics", message=f"preparing geodesics on {problem.source.name}")
     source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
     source_oracle, samples, d_raw, weights = _source_setup(problem, options, rng, source_oracle)
@@ -140,7 +144,8 @@ def _solve(problem, options, source_oracle, target_oracle):
     n_levels = len(sizes)
     source_rows = source_oracle.rows(samples)  # (N, M_s), cached already by sampling, in source units
     # one eigen-solve per mesh for all that use the Laplacian modes: smaller counts are its leading part
-    counts = [options.commute_modes + 1] if problem.source_mask is None and options.uses_commute_time else []
+    commute_time = problem.source_mask is None and options.uses_commute_time
+    counts = [options.commute_modes + 1] if commute_time else []
     counts += [SIGNATURE_MODES] if options.signature_probe > 0 else []
     counts += [RefineOptions().last_modes] if options.dense and options.refine else []
     if counts:
@@ -151,7 +156,7 @@ def _solve(problem, options, source_oracle, target_oracle):
             for mesh in (problem.source, target):
                 prefetch_eigenpairs(mesh, counts)
     commute = None
-    if problem.source_mask is None and options.uses_commute_time:
+    if commute_time:
         yield IterationReport("geodesics", message="commute-time distances of the samples")
         source_coordinates = commute_time_embedding(problem.source, options.commute_modes)[samples]
         target_coordinates = commute_time_embedding(target, options.commute_modes)
@@ -162,7 +167,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     levels = LevelSolver(problem, options, target_oracle, samples, d_source, weights, sizes, coarse, commute, candidates)
     starts = list(
         _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
-                          weights[:coarse, :coarse], options)
+                          weights[:coarse, :coarse], options, partial)
     )
     check = signature_map = None
     if options.signature_probe > 0 and min(problem.source.n_vertices, target.n_vertices) > SignatureCheck.MIN_VERTICES:
@@ -172,8 +177,8 @@ def _solve(problem, options, source_oracle, target_oracle):
             else np.arange(problem.source.n_vertices)
         check = SignatureCheck(problem.source, target,
                                rng.choice(kept, min(options.signature_probe, len(kept)), replace=False))
-    rival = options.dense and options.refine and problem.source_mask is None
-    if check is not None and options.second_start and (rival or problem.source_mask is not None):
+    rivals_dense = options.dense and options.refine and problem.source_mask is None
+    if check is not None and options.second_start and (rivals_dense or problem.source_mask is not None):
         # the signatures' own map (:mod:`~gmds_core.solver.second_start`): without a mask, the rival of
         # the finished map; with one (where it cannot be a rival: it would pull the masked
         # vertices), one more coarse start. As a start on faust_r it displaced right GMDS
@@ -217,9 +222,9 @@ def _solve(problem, options, source_oracle, target_oracle):
     ranked = [item for item in ranked if not item[0][0]]  # retries only among maps that keep the seeds
     records = list(ranked[0][1])
 
-    def finish(records: list[LevelRecord]):
+    def finish(records: list[LevelRecord], solver: LevelSolver = levels):
         """The levels after the probed ones; returns the records and the final orientation agreement."""
-        records = yield from levels.finish(records)
+        records = yield from solver.finish(records)
         return records, orientation_agreement(problem.source, samples, source_rows, target_oracle, records[-1].final)
 
     records, orientation = yield from finish(records)
@@ -234,29 +239,41 @@ def _solve(problem, options, source_oracle, target_oracle):
         retried, agreement = yield from finish(list(other))
         if agreement > orientation:
             records, orientation = retried, agreement
-    final = records[-1]
+
+    def dense_of(final: LevelRecord):
+        """The map of every source vertex from the final samples, refined (with a mask: the better of the two)."""
+        dense = dense_map(source_rows * size_ratio, target_oracle, final.final, neighbours=options.neighbours)
+        if not options.refine:
+            return dense
+        unrefined = dense
+        dense = yield from levels.refining(iter_refine(problem.source, target, dense,
+                                                       source_mask=problem.source_mask), "refining the dense map")
+        if problem.source_mask is not None and check is not None:
+            # with a mask the refined map can be coarser than eq. (6) (mouthPucker, 1.5 cm band:
+            # 0.0007 unrefined, 0.0012 refined); the one that carries the signatures best is kept
+            scores = [score_map(check, d_source, weights, target_oracle, samples, m) for m in (unrefined, dense)]
+            if better_map(scores, SEED_SLACK) == 0:
+                dense = unrefined
+            yield IterationReport("refine", n_levels, n_levels, message="kept the {} map (signature gap x "
+                                  "distortion {:.4f} against {:.4f} refined)".format(
+                                      "unrefined" if dense is unrefined else "refined",
+                                      scores[0].gap * scores[0].distortion, scores[1].gap * scores[1].distortion))
+        return dense
+
     dense = None
     if options.dense:
         yield IterationReport("dense", n_levels, n_levels, message="mapping every source vertex")
-        dense = dense_map(source_rows * size_ratio, target_oracle, final.final, neighbours=options.neighbours)
-        if options.refine:
-            unrefined = dense
-            dense = yield from levels.refining(iter_refine(problem.source, target, dense,
-                                                           source_mask=problem.source_mask), "refining the dense map")
-            if problem.source_mask is not None and check is not None:
-                # with a mask the refined map can be coarser than eq. (6) (mouthPucker, 1.5 cm band:
-                # 0.0007 unrefined, 0.0012 refined); the one that carries the signatures best is kept
-                scores = [score_map(check, d_source, weights, target_oracle, samples, m) for m in (unrefined, dense)]
-                if better_map(scores, SEED_SLACK) == 0:
-                    dense = unrefined
-                yield IterationReport("refine", n_levels, n_levels, message="kept the {} map (signature gap x "
-                                      "distortion {:.4f} against {:.4f} refined)".format(
-                                          "unrefined" if dense is unrefined else "refined",
-                                          scores[0].gap * scores[0].distortion, scores[1].gap * scores[1].distortion))
-        if rival and signature_map is not None:
-            dense, final, orientation = yield from _second_start(levels, check, source_rows, size_ratio, dense, final,
-                                                                  orientation, signature_map)
-            records[-1] = final
+        dense = yield from dense_of(records[-1])
+        if partial and options.refine and check is not None:
+            records, orientation, dense = yield from _best_of_layouts(
+                levels, ranked, finish, dense_of, (records, orientation, dense),
+                lambda m: score_map(check, d_source, weights, target_oracle, samples, m,
+                                    levels.seed_offset(m.subset(problem.seed_source)) if seeded else 0.0))
+    final = records[-1]
+    if dense is not None and rivals_dense and signature_map is not None:
+        dense, final, orientation = yield from _second_start(levels, check, source_rows, size_ratio, dense, final,
+                                                              orientation, signature_map)
+        records[-1] = final
     kept_seeds = 0.0
     if seeded:
         seed_images = dense.subset(problem.seed_source) if dense is not None else dense_map(
@@ -272,6 +289,97 @@ def _solve(problem, options, source_oracle, target_oracle):
         dense=dense,
         quality=assess_match(d_source, weights, target_oracle, final.final, orientation, kept_seeds),
     )
+
+
+#: a hypothesis of another layout within this share of the best probed score is finished too
+RIVAL_MARGIN = 0.25
+#: layouts apart: their images of the probed samples a mean of this share of sqrt(area) apart
+LAYOUT_APART = 0.1
+
+
+def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score):
+    """On a source with parts missing, the best finished map of several layouts and finishes.
+
+    The probed ranking and the spectral re-alignment choose early, at 20-50 points, between
+    layouts that only the finished maps tell apart: a body turned front onto back with left and
+    right swapped keeps the turning sense and nearly the probed score, and the re-alignment,
+    kept for its lower stress at 50 points, turned right layouts over on some pairs and
+    mended them on others (faust_r without a hand: 006 -> 032 0.50 with it, 0.029 without;
+    002 -> 007 the right layout 0.0265 with it, 0.0217 score without). So the best hypothesis
+    and up to ``retries`` probed rivals of other layouts (:func:`_distinct_rivals`) are each
+    finished with and without the re-alignment, and of the finished maps of different layouts
+    the one :func:`~gmds_core.solver.second_start.better_map` prefers is kept.
+
+    Parameters
+    ----------
+    levels : LevelSolver
+    ranked : list of (sort key, probed records), best first
+    finish : callable
+        ``finish(records, solver)``, a generator returning the finished records and orientation.
+    dense_of : callable
+        A generator returning the refined map of every vertex of a final record.
+    first : (records, orientation, dense)
+        The best hypothesis, finished as usual.
+    score : callable
+        The :class:`~gmds_core.solver.second_start.MapScore` of a map of every vertex.
+
+    Returns
+    -------
+    (records, orientation, dense) of the kept map.
+    """
+    target_oracle, n_levels = levels.target_oracle, levels.n_levels
+    plain = levels.without_realignment()
+    finished = [first]
+    for index, trial in enumerate([ranked[0][1]] + _distinct_rivals(ranked, target_oracle, levels.options.retries)):
+        for solver in (levels, plain) if plain is not None else (levels,):
+            if index == 0 and solver is levels:
+                continue  # that is ``first``
+            yield IterationReport("repair", len(trial), n_levels, n_points=len(trial[-1].source_vertices),
+                                  message="a source with parts missing: finishing another layout "
+                                          + ("without the re-alignment" if solver is plain else "too"))
+            records, orientation = yield from finish(list(trial), solver)
+            if all(_layouts_apart(target_oracle, f[0][-1].final, records[-1].final) for f in finished):
+                finished.append((records, orientation, (yield from dense_of(records[-1]))))
+    if len(finished) == 1:
+        return first
+    scores = [score(f[2]) for f in finished]
+    # the turning sense weighs in: a body turned front onto back with left and right swapped
+    # keeps it less well than the right map (faust_r without a hand, agreement of the maps of
+    # every vertex: +0.36 against +0.59, +0.39 / +0.74, +0.43 / +0.49), while its signature gap
+    # x distortion came within 10 % of the right map's or under it
+    keys = preference_keys([m.seed_offset for m in scores], [m.orientation for m in scores],
+                           [m.gap * m.distortion / max(m.orientation, 1e-3) for m in scores], SEED_SLACK)
+    kept = min(range(len(keys)), key=keys.__getitem__)
+    yield IterationReport("repair", n_levels, n_levels, message=(
+        f"kept layout {kept + 1} of {len(finished)} finished (signature gap x distortion / orientation "
+        + ", ".join(f"{m.gap * m.distortion / max(m.orientation, 1e-3):.4f}" for m in scores) + ")"))
+    return finished[kept]
+
+
+def _distinct_rivals(ranked, target_oracle: GeodesicOracle, count: int) -> list:
+    """Up to ``count`` probed hypotheses of other layouts scoring within :data:`RIVAL_MARGIN`, best first.
+
+    ``ranked``: (sort key, records) pairs, best first, the key ending with the probed score.
+    Each rival's layout is apart from the best's and from the rivals' before it.
+    """
+    best_key, best = ranked[0]
+    # the probed turning sense is no test here: at 50 points the right layout had settled
+    # turned over (faust_r 020 -> 024 without a hand: agreement -0.45; finished +0.82, 0.0156)
+    chosen = [best]
+    for key, trial in ranked[1:]:
+        if len(chosen) > count:
+            break
+        if key[:2] == best_key[:2] and key[-1] <= best_key[-1] * (1.0 + RIVAL_MARGIN) and all(
+                _layouts_apart(target_oracle, c[-1].final, trial[-1].final) for c in chosen):
+            chosen.append(trial)
+    return chosen[1:]
+
+
+def _layouts_apart(target_oracle: GeodesicOracle, first: SurfacePoints, second: SurfacePoints) -> bool:
+    """Whether two placements of the same samples lie a mean of :data:`LAYOUT_APART` sqrt(area) apart."""
+    target = target_oracle.mesh
+    a, b = first.nearest_vertices(target), second.nearest_vertices(target)
+    return float(np.mean(target_oracle.rows(a)[np.arange(len(a)), b])) > LAYOUT_APART * np.sqrt(target.area)
 
 
 def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_ratio: float, dense: SurfacePoints,
@@ -317,7 +425,8 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_
     return other, final, orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
 
 
-def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_coarse, w_coarse, options):
+def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_coarse, w_coarse, options,
+                      partial: bool = False):
     """Coarse target positions from a descriptor-guided search over target extremities (``candidates``)."""
     source, target = source_oracle.mesh, target_oracle.mesh
     d_candidates = target_oracle.pairwise(candidates)
@@ -326,9 +435,10 @@ def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_co
     desc_t = distance_quantiles(target_oracle.rows(candidates), target.vertex_areas, scale_t)
     k = len(coarse_ids)
     # squared descriptor gap, in the same squared-length units as the pair residuals
+    d_scaled = d_candidates * (scale_s / scale_t)
     descriptor_cost = k * scale_s**2 * np.mean((desc_s[:, None, :] - desc_t[None, :, :]) ** 2, axis=2)
     assignments, _ = coarse_assignments(
-        d_coarse, d_candidates * (scale_s / scale_t), descriptor_cost,
+        d_coarse, d_scaled, descriptor_cost,
         source_weights=w_coarse, keep=max(4 * options.hypotheses, 8),
     )
     # the coarse points' best self-map other than the identity (on a body: left and right swapped);
@@ -339,6 +449,10 @@ def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_co
         source_weights=w_coarse, keep=2,
     )
     swap = next((a for a in self_maps if np.any(a != np.arange(k))), None)
+    # with a part of the source missing (a hand cut off) its self-map is no longer its symmetry,
+    # the whole target's still is: each hypothesis also comes with its images' mirror images
+    # (faust_r 002 -> 007 without a hand: all 16 hypotheses were turned front onto back without)
+    mirror = candidate_symmetry(d_scaled, desc_t, scale_s) if partial else None
     chosen: list[np.ndarray] = []
 
     def add(verts) -> None:
@@ -349,10 +463,50 @@ def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_co
         add(candidates[a])
         if swap is not None:
             add(candidates[a][swap])
+        if mirror is not None:
+            add(candidates[mirror[a]])
         if len(chosen) == options.hypotheses:
             break
     for verts in chosen:
         yield SurfacePoints.from_vertices(target, verts)
+
+
+def candidate_symmetry(d_candidates: np.ndarray, descriptors: np.ndarray, scale: float,
+                       landmarks: int = 6) -> np.ndarray:
+    """Each target candidate's image under the target's best self-map that is not near the identity.
+
+    The self-map is the best permutation of the first ``landmarks`` candidates (farthest points:
+    the extremities) that moves at least half of them, over every permutation; each candidate
+    then goes to the candidate whose distances to the landmarks' images fit its own distances
+    to the landmarks. On 8 faust_r targets the image is 0.04-0.08 sqrt(area) from the true
+    mirror point (the candidates are about 0.09 apart). A search over more landmarks found only
+    the identity with neighbours swapped: a posed body's farthest points beyond its extremities
+    are not in mirror pairs.
+
+    Parameters
+    ----------
+    d_candidates : (m, m) float
+        Geodesic distances between the candidates, farthest points first.
+    descriptors : (m, q) float
+        Their :func:`distance_quantiles`.
+    scale : float
+        Length of the descriptor cost's units (as in the coarse search).
+
+    Returns
+    -------
+    (m,) int
+        Candidate index of each candidate's mirror image.
+    """
+    k = min(landmarks, len(d_candidates))
+    perms = np.array(list(itertools.permutations(range(k))))
+    perms = perms[np.sum(perms != np.arange(k), axis=1) >= (k + 1) // 2]
+    near = d_candidates[:k, :k]
+    gap = np.mean((descriptors[:k, None, :] - descriptors[None, :k, :]) ** 2, axis=2)
+    distortion = np.sum((near[None] - near[perms[:, :, None], perms[:, None, :]]) ** 2, axis=(1, 2)) / 2
+    cost = distortion + k * scale**2 * gap[np.arange(k), perms].sum(axis=1)
+    swap = perms[np.argmin(cost)]
+    misfit = d_candidates[:, None, :k] - d_candidates[None, :, swap]  # (v, u, j): d(v, l_j) - d(u, l_swap(j))
+    return np.argmin(np.sum(misfit**2, axis=2), axis=1)
 
 
 def match(

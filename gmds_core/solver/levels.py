@@ -10,6 +10,8 @@ that do long work are generators of :class:`IterationReport` returning their res
 
 from __future__ import annotations
 
+import copy
+
 from collections.abc import Callable, Generator
 
 import numpy as np
@@ -179,6 +181,14 @@ class LevelSolver:
         yield IterationReport("repair", level, self.n_levels, n_points=size, message="spectral re-alignment "
                               + ("kept: lower stress" if kept else "dropped: higher stress"))
         return self.replaced(record, trial, geodesic) if kept else record
+
+    def without_realignment(self) -> LevelSolver | None:
+        """The same solver with the spectral re-alignment off; None when it runs at no level."""
+        if self.realign_at is None:
+            return None
+        plain = copy.copy(self)
+        plain.realign_at = None
+        return plain
 
     def escape(self, level: int, record: LevelRecord) -> Reports:
         """The basin escapes that run at ``level`` (none at most levels); the record, updated."""

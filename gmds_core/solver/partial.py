@@ -9,7 +9,7 @@ from ..geodesics.oracle import GeodesicOracle
 from ..mesh import TriMesh
 from ..typed import BoolArray, FloatArray, IndexArray
 
-__all__ = ["boundary_weights", "consistency_weights", "crop", "rim_band"]
+__all__ = ["boundary_weights", "coarse_away_from_cuts", "consistency_weights", "crop", "rim_band"]
 
 
 def crop(mesh: TriMesh, removed: BoolArray) -> tuple[TriMesh, IndexArray]:
@@ -125,3 +125,47 @@ def rim_band(mesh: TriMesh, near: FloatArray, radius: float) -> BoolArray:
     loop = verts[label == label[nearest]]
     distance, _ = cKDTree(mesh.vertices[loop]).query(mesh.vertices)
     return distance <= radius
+
+
+def coarse_away_from_cuts(oracle: GeodesicOracle, samples: IndexArray, coarse: int) -> IndexArray:
+    """The samples reordered so that the first ``coarse`` lie away from the boundary.
+
+    On a scan with a part cut off, the end of the cut (a forearm without its hand) is one of the
+    farthest points, and the coarse search matches farthest points to the target's extremities:
+    it put the forearm's end on the hand's tip, a hand's length off, and every hypothesis went
+    wrong from there. Points within a loop's diameter (its length over pi) of a boundary loop
+    are left to the later levels, which place them by their distances to the rest (eq. 6).
+
+    Parameters
+    ----------
+    oracle : GeodesicOracle
+        Distances on the source.
+    samples : (N,) int
+        Farthest-point samples, in their order.
+    coarse : int
+        How many come first.
+
+    Returns
+    -------
+    (N,) int
+        The same samples: the first ``coarse`` of those away from the boundary, then the others
+        in their order.
+    """
+    mesh = oracle.mesh
+    verts, loop = mesh.boundary_loops
+    if len(verts) == 0:
+        return samples
+    edges, counts = mesh.edge_face_counts
+    rim = edges[counts == 1]
+    lengths = np.linalg.norm(mesh.vertices[rim[:, 0]] - mesh.vertices[rim[:, 1]], axis=1)
+    loop_of_edge = loop[np.searchsorted(verts, rim[:, 0])]
+    diameters = np.bincount(loop_of_edge, weights=lengths) / np.pi
+    near = np.zeros(len(samples), dtype=bool)
+    for label, diameter in enumerate(diameters):
+        near |= oracle.distance_to_set(verts[loop == label])[samples] < diameter
+    far = np.flatnonzero(~near)[:coarse]
+    if len(far) < coarse:
+        return samples
+    first = np.zeros(len(samples), dtype=bool)
+    first[far] = True
+    return np.concatenate([samples[first], samples[~first]])

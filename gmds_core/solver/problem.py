@@ -47,6 +47,12 @@ class GMDSProblem:
     seed_source: IndexArray | None = None
     seed_target: IndexArray | None = None
 
+    @property
+    def partial_source(self) -> bool:
+        """Whether the source has parts missing: more boundary loops than the target (a scan
+        with a hand out of view, legs cut by the frame, a hole)."""
+        return self.source.n_boundary_loops > self.target.n_boundary_loops
+
     def __post_init__(self) -> None:
         if (self.seed_source is None) != (self.seed_target is None):
             raise GMDSError("seeds come in pairs: give source and target ids together")

@@ -2,31 +2,17 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 
-from gmds_core import GeodesicOracle, GMDSOptions, TriMesh, read_mesh
+from gmds_core import GeodesicOracle, GMDSOptions, TriMesh
 from gmds_core.generators import drain
 from gmds_core.solver.evaluation import geodesic_errors
 from gmds_core.solver.gmds import GMDSProblem, iter_match
 from gmds_core.solver.second_start import MapScore, better_map, iter_signature_map
 from gmds_core.spectral.functional_map import _commuting_normal_matrix, _weighted_products
 
-from ..conftest import DATA, needs_data
-
-FAUST = DATA / "faust_r"
-
-
-def _faust(name: str) -> TriMesh:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the faust_r files have vertices at one position
-        return read_mesh(FAUST / f"meshes/{name}.off")
-
-
-def _template(name: str, mirrored: bool = False) -> np.ndarray:
-    return np.loadtxt(FAUST / f"corres/{name}{'.sym' if mirrored else ''}.vts", dtype=np.int64) - 1
+from ..conftest import faust_mesh, faust_template, needs_data
 
 
 def test_commuting_normal_matrix_is_the_commutator_energy(rng):
@@ -57,12 +43,12 @@ def test_the_signatures_map_onto_a_mirror_image_swaps_left_and_right():
     """A body and its mirror image: the identity keeps every distance and every signature, but
     turns the surface over; the orientation term must choose the left/right swap instead
     (measured 0.025 from the swapped truth, 0.46 from the identity)."""
-    body = _faust("tr_reg_072")
+    body = faust_mesh("tr_reg_072")
     mirror = TriMesh(body.vertices * [-1.0, 1.0, 1.0], body.faces[:, ::-1], name="mirror image")
     mapped = drain(iter_signature_map(body, mirror))
     oracle = GeodesicOracle(mirror, "fmm")
-    template = _template("tr_reg_072")
-    assert geodesic_errors(oracle, mapped.subset(template), _template("tr_reg_072", mirrored=True)).mean() < 0.035
+    template = faust_template("tr_reg_072")
+    assert geodesic_errors(oracle, mapped.subset(template), faust_template("tr_reg_072", mirrored=True)).mean() < 0.035
     assert geodesic_errors(oracle, mapped.subset(template), template).mean() > 0.3
 
 
@@ -72,9 +58,9 @@ def test_a_match_gmds_alone_turns_front_to_back_comes_out_right_with_the_signatu
     """faust_r 072 -> 073: GMDS alone (``second_start=False``) ends with the front on the back
     (0.486 direct error at the template points); with the signatures' map as a start and as a
     rival, measured 0.0199."""
-    source, target = _faust("tr_reg_072"), _faust("tr_reg_073")
+    source, target = faust_mesh("tr_reg_072"), faust_mesh("tr_reg_073")
     oracle = GeodesicOracle(target, "fmm")
-    template_s, template_t = _template("tr_reg_072"), _template("tr_reg_073")
+    template_s, template_t = faust_template("tr_reg_072"), faust_template("tr_reg_073")
 
     def error(corr):
         return geodesic_errors(oracle, corr.dense.subset(template_s), template_t).mean()
