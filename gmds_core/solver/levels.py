@@ -11,7 +11,6 @@ that do long work are generators of :class:`IterationReport` returning their res
 from __future__ import annotations
 
 import copy
-
 from collections.abc import Callable, Generator
 
 import numpy as np
