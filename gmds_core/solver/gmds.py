@@ -34,7 +34,7 @@ from .options import GMDSOptions
 from .orientation import orientation_agreement
 from .partial import boundary_weights, coarse_away_from_cuts, consistency_weights, crop
 from .problem import GMDSProblem, IterationReport
-from .quality import DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
+from .quality import ADVICE, DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
 from .second_start import better_map, iter_signature_map, preference_keys, score_map
 from .signature_check import SignatureCheck
 
@@ -260,12 +260,12 @@ def _solve(problem, options, source_oracle, target_oracle):
                                       scores[0].gap * scores[0].distortion, scores[1].gap * scores[1].distortion))
         return dense
 
-    dense = None
+    dense, runner_up = None, float("inf")
     if options.dense:
         yield IterationReport("dense", n_levels, n_levels, message="mapping every source vertex")
         dense = yield from dense_of(records[-1])
         if partial and options.refine and check is not None:
-            records, orientation, dense = yield from _best_of_layouts(
+            records, orientation, dense, runner_up = yield from _best_of_layouts(
                 levels, ranked, finish, dense_of, (records, orientation, dense),
                 lambda m: score_map(check, d_source, weights, target_oracle, samples, m,
                                     levels.seed_offset(m.subset(problem.seed_source)) if seeded else 0.0))
@@ -279,6 +279,11 @@ def _solve(problem, options, source_oracle, target_oracle):
         seed_images = dense.subset(problem.seed_source) if dense is not None else dense_map(
             source_rows[:, problem.seed_source] * size_ratio, target_oracle, final.final)
         kept_seeds = levels.seed_offset(seed_images)
+    quality = assess_match(d_source, weights, target_oracle, final.final, orientation, kept_seeds)
+    if runner_up < NEAR_TIE:
+        quality = replace(quality, doubts=quality.doubts + (
+            f"Another layout of this source with parts missing fits nearly as well (its score {runner_up:.2f} "
+            f"times this one's): the map may be turned front onto back or left onto right; {ADVICE}.",))
     return Correspondence(
         source_vertices=samples,
         target_points=final.final,
@@ -287,7 +292,7 @@ def _solve(problem, options, source_oracle, target_oracle):
         weights=weights,
         levels=tuple(records),
         dense=dense,
-        quality=assess_match(d_source, weights, target_oracle, final.final, orientation, kept_seeds),
+        quality=quality,
     )
 
 
@@ -295,6 +300,10 @@ def _solve(problem, options, source_oracle, target_oracle):
 RIVAL_MARGIN = 0.25
 #: layouts apart: their images of the probed samples a mean of this share of sqrt(area) apart
 LAYOUT_APART = 0.1
+#: a finished layout of a source with parts missing within this ratio of the kept one's score
+#: makes the match doubtful (faust_r without a hand: wrong 040 -> 047 1.05; right 006 -> 032
+#: 1.07; right 002 -> 007, 020 -> 024, 062 -> 066 1.8-2.8)
+NEAR_TIE = 1.1
 
 
 def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score):
@@ -325,7 +334,9 @@ def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score
 
     Returns
     -------
-    (records, orientation, dense) of the kept map.
+    (records, orientation, dense, runner_up)
+        The kept map, and the ratio of the best other finished layout's score to its score
+        (inf without one).
     """
     target_oracle, n_levels = levels.target_oracle, levels.n_levels
     plain = levels.without_realignment()
@@ -341,7 +352,7 @@ def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score
             if all(_layouts_apart(target_oracle, f[0][-1].final, records[-1].final) for f in finished):
                 finished.append((records, orientation, (yield from dense_of(records[-1]))))
     if len(finished) == 1:
-        return first
+        return (*first, float("inf"))
     scores = [score(f[2]) for f in finished]
     # the turning sense weighs in: a body turned front onto back with left and right swapped
     # keeps it less well than the right map (faust_r without a hand, agreement of the maps of
@@ -353,7 +364,8 @@ def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score
     yield IterationReport("repair", n_levels, n_levels, message=(
         f"kept layout {kept + 1} of {len(finished)} finished (signature gap x distortion / orientation "
         + ", ".join(f"{m.gap * m.distortion / max(m.orientation, 1e-3):.4f}" for m in scores) + ")"))
-    return finished[kept]
+    runners_up = [k[-1] for i, k in enumerate(keys) if i != kept and k[:-1] == keys[kept][:-1]]
+    return (*finished[kept], min(runners_up, default=float("inf")) / max(keys[kept][-1], 1e-300))
 
 
 def _distinct_rivals(ranked, target_oracle: GeodesicOracle, count: int) -> list:

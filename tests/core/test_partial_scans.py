@@ -72,22 +72,41 @@ def test_the_candidates_of_a_whole_body_go_near_their_mirror_points():
     assert np.mean(identity) > 0.4
 
 
-@needs_data
-@pytest.mark.slow
-def test_a_scan_without_a_hand_matches_its_whole_target_without_turning_round():
-    """tr_reg_002 without its hand and wrist (4 % of the area) onto tr_reg_007. Before the target's
-    symmetry joined the hypotheses, all 16 turned the body front onto back with left and right
-    swapped (0.506 direct, 0.096 symmetric); measured now 0.0263 direct (whole source: 0.0220)."""
-    source, target = faust_mesh("tr_reg_002"), faust_mesh("tr_reg_007")
-    template_s, template_t = faust_template("tr_reg_002"), faust_template("tr_reg_007")
+def _without_a_hand(source_name: str, target_name: str, radius: float):
+    """The source scan without its hand and wrist (within ``radius`` of the hand's tip: 0.15 of
+    the distance between its farthest extremities, as benchmarks/partial_scans.py cuts it),
+    matched onto the whole target: the match and its error."""
+    source, target = faust_mesh(source_name), faust_mesh(target_name)
+    template_s, template_t = faust_template(source_name), faust_template(target_name)
     hand = GeodesicOracle(source).distance_to_set(template_s[[HAND]])
-    cut, kept = crop(source, hand < 0.19)  # 0.15 of the distance between its farthest extremities
+    cut, kept = crop(source, hand < radius)
     assert 0.02 < 1.0 - cut.area / source.area < 0.06
     new_id = np.full(source.n_vertices, -1)
     new_id[kept] = np.arange(len(kept))
     left = new_id[template_s] >= 0
-    truth = GroundTruth(new_id[template_s[left]], template_t[left], faust_template("tr_reg_007", True)[left], "cut")
+    truth = GroundTruth(new_id[template_s[left]], template_t[left], faust_template(target_name, True)[left], "cut")
     corr = match(cut, target, dense=True)
-    report = evaluate_truth(GeodesicOracle(target), truth, corr.dense)
+    return corr, evaluate_truth(GeodesicOracle(target), truth, corr.dense)
+
+
+@needs_data
+@pytest.mark.slow
+def test_a_scan_without_a_hand_matches_its_whole_target_without_turning_round():
+    """tr_reg_002 without a hand onto tr_reg_007. Before the target's symmetry joined the
+    hypotheses, all 16 turned the body front onto back with left and right swapped (0.506
+    direct, 0.096 symmetric); measured now 0.0263 direct (whole source: 0.0220), the next
+    finished layout scoring 1.8 times worse: no doubt."""
+    corr, report = _without_a_hand("tr_reg_002", "tr_reg_007", 0.1877)
     assert not report.flipped
     assert report.mean < 0.04
+    assert not corr.quality.doubtful
+
+
+@needs_data
+@pytest.mark.slow
+def test_a_wrong_match_of_a_scan_without_a_hand_is_doubtful():
+    """tr_reg_040 without a hand onto tr_reg_047 is still turned round (0.48 direct); another
+    finished layout scored 1.05 times the kept one, and the match says so."""
+    corr, report = _without_a_hand("tr_reg_040", "tr_reg_047", 0.1812)
+    assert report.mean > 0.1  # when this pair comes out right, find another wrong one for this test
+    assert any("fits nearly as well" in doubt for doubt in corr.quality.doubts)
