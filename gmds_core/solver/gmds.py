@@ -35,7 +35,7 @@ from .orientation import orientation_agreement
 from .partial import boundary_weights, coarse_away_from_cuts, consistency_weights, crop
 from .problem import GMDSProblem, IterationReport
 from .quality import ADVICE, DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
-from .second_start import better_map, iter_signature_map, preference_keys, score_map
+from .second_start import MapScore, better_map, iter_signature_map, preference_keys, score_map
 from .signature_check import SignatureCheck
 
 __all__ = ["GMDSOptions", "GMDSProblem", "IterationReport", "iter_match", "match"]
@@ -177,8 +177,8 @@ def _solve(problem, options, source_oracle, target_oracle):
             else np.arange(problem.source.n_vertices)
         check = SignatureCheck(problem.source, target,
                                rng.choice(kept, min(options.signature_probe, len(kept)), replace=False))
-    rivals_dense = options.dense and options.refine and problem.source_mask is None
-    if check is not None and options.second_start and (rivals_dense or problem.source_mask is not None):
+    rival = options.dense and options.refine and problem.source_mask is None
+    if check is not None and options.second_start and (rival or problem.source_mask is not None):
         # the signatures' own map (:mod:`~gmds_core.solver.second_start`): without a mask, the rival of
         # the finished map; with one (where it cannot be a rival: it would pull the masked
         # vertices), one more coarse start. As a start on faust_r it displaced right GMDS
@@ -266,11 +266,9 @@ def _solve(problem, options, source_oracle, target_oracle):
         dense = yield from dense_of(records[-1])
         if partial and options.refine and check is not None:
             records, orientation, dense, runner_up = yield from _best_of_layouts(
-                levels, ranked, finish, dense_of, (records, orientation, dense),
-                lambda m: score_map(check, d_source, weights, target_oracle, samples, m,
-                                    levels.seed_offset(m.subset(problem.seed_source)) if seeded else 0.0))
+                levels, check, ranked, finish, dense_of, (records, orientation, dense))
     final = records[-1]
-    if dense is not None and rivals_dense and signature_map is not None:
+    if dense is not None and rival and signature_map is not None:
         dense, final, orientation = yield from _second_start(levels, check, source_rows, size_ratio, dense, final,
                                                               orientation, signature_map)
         records[-1] = final
@@ -306,7 +304,7 @@ LAYOUT_APART = 0.1
 NEAR_TIE = 1.1
 
 
-def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score):
+def _best_of_layouts(levels: LevelSolver, check: SignatureCheck, ranked, finish, dense_of, first):
     """On a source with parts missing, the best finished map of several layouts and finishes.
 
     The probed ranking and the spectral re-alignment choose early, at 20-50 points, between
@@ -317,11 +315,13 @@ def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score
     002 -> 007 the right layout 0.0265 with it, 0.0217 score without). So the best hypothesis
     and up to ``retries`` probed rivals of other layouts (:func:`_distinct_rivals`) are each
     finished with and without the re-alignment, and of the finished maps of different layouts
-    the one :func:`~gmds_core.solver.second_start.better_map` prefers is kept.
+    the one kept by the rule of :func:`~gmds_core.solver.second_start.preference_keys`, scored
+    by signature gap x distortion over the orientation agreement.
 
     Parameters
     ----------
     levels : LevelSolver
+    check : SignatureCheck
     ranked : list of (sort key, probed records), best first
     finish : callable
         ``finish(records, solver)``, a generator returning the finished records and orientation.
@@ -329,8 +329,6 @@ def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score
         A generator returning the refined map of every vertex of a final record.
     first : (records, orientation, dense)
         The best hypothesis, finished as usual.
-    score : callable
-        The :class:`~gmds_core.solver.second_start.MapScore` of a map of every vertex.
 
     Returns
     -------
@@ -353,17 +351,17 @@ def _best_of_layouts(levels: LevelSolver, ranked, finish, dense_of, first, score
                 finished.append((records, orientation, (yield from dense_of(records[-1]))))
     if len(finished) == 1:
         return (*first, float("inf"))
-    scores = [score(f[2]) for f in finished]
+    scores = [_map_score(levels, check, f[2]) for f in finished]
     # the turning sense weighs in: a body turned front onto back with left and right swapped
     # keeps it less well than the right map (faust_r without a hand, agreement of the maps of
     # every vertex: +0.36 against +0.59, +0.39 / +0.74, +0.43 / +0.49), while its signature gap
     # x distortion came within 10 % of the right map's or under it
-    keys = preference_keys([m.seed_offset for m in scores], [m.orientation for m in scores],
-                           [m.gap * m.distortion / max(m.orientation, 1e-3) for m in scores], SEED_SLACK)
+    weighed = [m.gap * m.distortion / max(m.orientation, 1e-3) for m in scores]
+    keys = preference_keys([m.seed_offset for m in scores], [m.orientation for m in scores], weighed, SEED_SLACK)
     kept = min(range(len(keys)), key=keys.__getitem__)
     yield IterationReport("repair", n_levels, n_levels, message=(
         f"kept layout {kept + 1} of {len(finished)} finished (signature gap x distortion / orientation "
-        + ", ".join(f"{m.gap * m.distortion / max(m.orientation, 1e-3):.4f}" for m in scores) + ")"))
+        + ", ".join(f"{w:.4f}" for w in weighed) + ")"))
     runners_up = [k[-1] for i, k in enumerate(keys) if i != kept and k[:-1] == keys[kept][:-1]]
     return (*finished[kept], min(runners_up, default=float("inf")) / max(keys[kept][-1], 1e-300))
 
@@ -394,6 +392,13 @@ def _layouts_apart(target_oracle: GeodesicOracle, first: SurfacePoints, second: 
     return float(np.mean(target_oracle.rows(a)[np.arange(len(a)), b])) > LAYOUT_APART * np.sqrt(target.area)
 
 
+def _map_score(levels: LevelSolver, check: SignatureCheck, dense: SurfacePoints) -> MapScore:
+    """:func:`~gmds_core.solver.second_start.score_map` of a map of every vertex, with its seeds' offset."""
+    problem = levels.problem
+    offset = levels.seed_offset(dense.subset(problem.seed_source)) if problem.seed_source is not None else 0.0
+    return score_map(check, levels.d_source, levels.weights, levels.target_oracle, levels.samples, dense, offset)
+
+
 def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_ratio: float, dense: SurfacePoints,
                   final: LevelRecord, orientation: float, other: SurfacePoints):
     """The signatures' map against GMDS's (:mod:`~gmds_core.solver.second_start`); the kept map, record, orientation.
@@ -401,13 +406,9 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_
     ``source_rows`` (N, M_s): source distances from the samples, in source units.
     """
     problem, options, target_oracle, samples = levels.problem, levels.options, levels.target_oracle, levels.samples
-    target, n_levels, seeded = problem.target, levels.n_levels, problem.seed_source is not None
+    target, n_levels = problem.target, levels.n_levels
 
-    def score(m: SurfacePoints):
-        return score_map(check, levels.d_source, levels.weights, target_oracle, samples, m,
-                         levels.seed_offset(m.subset(problem.seed_source)) if seeded else 0.0)
-
-    scores = [score(dense), score(other)]
+    scores = [_map_score(levels, check, dense), _map_score(levels, check, other)]
     kept = better_map(scores, SEED_SLACK)
     yield IterationReport("refine", n_levels, n_levels, message=(
         f"kept the {('GMDS', 'signatures')[kept]} map (signature gap x distortion "
@@ -426,7 +427,7 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_
                                neighbours=options.neighbours)
     polished_dense = yield from levels.refining(iter_refine(problem.source, target, polished_dense),
                                                 "refining the polished signatures' map")
-    polished_score = score(polished_dense)
+    polished_score = _map_score(levels, check, polished_dense)
     if better_map([scores[1], polished_score], SEED_SLACK) == 1:
         yield IterationReport("refine", n_levels, n_levels, message=(
             "kept the signatures' map polished by GMDS (signature gap x distortion "
