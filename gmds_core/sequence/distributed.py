@@ -416,7 +416,7 @@ def read_painted_frame(job: FrameJob, reference: TriMesh, settings: SequenceSett
 
 
 def _remove_stale_temporaries(jobs: Sequence[FrameJob]) -> None:
-    """Delete what a killed run left of the atomic writes of frames not done (``NAME.*.tmp``)."""
+    """Delete what a killed run or worker left of the atomic writes of these frames (``NAME.*.tmp``)."""
     for job in jobs:
         for result in (job.obj_path, job.map_path, job.obj_path.with_suffix(".mtl")):
             for tmp in result.parent.glob(f"{result.name}.*.tmp"):
@@ -509,6 +509,7 @@ def iter_sequence(reference: TriMesh, jobs: Sequence[FrameJob], settings: Sequen
             for future in sorted(ready, key=lambda f: job_of[f].index):
                 pending.discard(future)
                 yield finished(_outcome(future, job_of[future]))
+        _remove_stale_temporaries(todo)  # a worker killed while writing leaves its temporary file
     finally:  # pending tasks are never started, running ones stop; results and the oracle leave the cluster
         if pending:
             Event(stop, client=client).set()
