@@ -228,9 +228,12 @@ def _solve(problem, options, source_oracle, target_oracle):
         return records, orientation_agreement(problem.source, samples, source_rows, target_oracle, records[-1].final)
 
     records, orientation = yield from finish(records)
+    # the probed ranking misled once, it may again: the finished layouts are compared as for a
+    # source with parts missing (:func:`_best_of_layouts`)
+    turned_over = options.prefer_orientation and orientation < DOUBTFUL_ORIENTATION
     # mirrored in whole or in part at the end although the hypothesis kept the orientation at 20
     # points: the next hypotheses are finished too, and the one keeping the orientation best is kept
-    for rank, other in ranked[1 : 1 + options.retries] if options.prefer_orientation else ():
+    for _, other in ranked[1 : 1 + options.retries] if options.prefer_orientation else ():
         if orientation >= DOUBTFUL_ORIENTATION:
             break
         yield IterationReport("repair", len(other), n_levels, n_points=len(other[-1].source_vertices),
@@ -264,14 +267,18 @@ def _solve(problem, options, source_oracle, target_oracle):
     if options.dense:
         yield IterationReport("dense", n_levels, n_levels, message="mapping every source vertex")
         dense = yield from dense_of(records[-1])
-        if partial and options.refine and check is not None:
+        if (partial or turned_over) and options.refine and check is not None:
+            why = "a source with parts missing" if partial else "the first map turned the surface over"
             records, orientation, dense, runner_up = yield from _best_of_layouts(
-                levels, check, ranked, finish, dense_of, (records, orientation, dense))
+                levels, check, ranked, finish, dense_of, (records, orientation, dense), why)
     final = records[-1]
     if dense is not None and rival and signature_map is not None:
+        gmds_dense = dense
         dense, final, orientation = yield from _second_start(levels, check, source_rows, size_ratio, dense, final,
                                                               orientation, signature_map)
         records[-1] = final
+        if dense is not gmds_dense:
+            runner_up = float("inf")  # the layouts compared are not the map kept
     kept_seeds = 0.0
     if seeded:
         seed_images = dense.subset(problem.seed_source) if dense is not None else dense_map(
@@ -280,7 +287,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     quality = assess_match(d_source, weights, target_oracle, final.final, orientation, kept_seeds)
     if runner_up < NEAR_TIE:
         quality = replace(quality, doubts=quality.doubts + (
-            f"Another layout of this source with parts missing fits nearly as well (its score {runner_up:.2f} "
+            f"Another layout of this source fits nearly as well (its score {runner_up:.2f} "
             f"times this one's): the map may be turned front onto back or left onto right; {ADVICE}.",))
     return Correspondence(
         source_vertices=samples,
@@ -298,14 +305,13 @@ def _solve(problem, options, source_oracle, target_oracle):
 RIVAL_MARGIN = 0.25
 #: layouts apart: their images of the probed samples a mean of this share of sqrt(area) apart
 LAYOUT_APART = 0.1
-#: a finished layout of a source with parts missing within this ratio of the kept one's score
-#: makes the match doubtful (faust_r without a hand: wrong 040 -> 047 1.05; right 006 -> 032
+#: a finished layout within this ratio of the kept one's score makes the match doubtful (faust_r without a hand: wrong 040 -> 047 1.05; right 006 -> 032
 #: 1.07; right 002 -> 007, 020 -> 024, 062 -> 066 1.8-2.8)
 NEAR_TIE = 1.1
 
 
-def _best_of_layouts(levels: LevelSolver, check: SignatureCheck, ranked, finish, dense_of, first):
-    """On a source with parts missing, the best finished map of several layouts and finishes.
+def _best_of_layouts(levels: LevelSolver, check: SignatureCheck, ranked, finish, dense_of, first, why: str):
+    """The best finished map of several layouts and finishes (a source with parts missing, or a map turned over).
 
     The probed ranking and the spectral re-alignment choose early, at 20-50 points, between
     layouts that only the finished maps tell apart: a body turned front onto back with left and
@@ -316,7 +322,11 @@ def _best_of_layouts(levels: LevelSolver, check: SignatureCheck, ranked, finish,
     and up to ``retries`` probed rivals of other layouts (:func:`_distinct_rivals`) are each
     finished with and without the re-alignment, and of the finished maps of different layouts
     the one kept by the rule of :func:`~gmds_core.solver.second_start.preference_keys`, scored
-    by signature gap x distortion over the orientation agreement.
+    by signature gap x distortion over the orientation agreement. A whole source comes here when
+    its first finished map turned the surface over: the retries keep the best orientation, which
+    is not enough (faust_r 020 -> 024 Loop-subdivided: the retried map turned front onto back,
+    0.61; the best hypothesis finished without the re-alignment, 0.014, is kept here; the seven
+    of 40 faust_r pairs that come here keep the map they had).
 
     Parameters
     ----------
@@ -329,6 +339,8 @@ def _best_of_layouts(levels: LevelSolver, check: SignatureCheck, ranked, finish,
         A generator returning the refined map of every vertex of a final record.
     first : (records, orientation, dense)
         The best hypothesis, finished as usual.
+    why : str
+        Why the layouts are compared, for the reports.
 
     Returns
     -------
@@ -344,7 +356,7 @@ def _best_of_layouts(levels: LevelSolver, check: SignatureCheck, ranked, finish,
             if index == 0 and solver is levels:
                 continue  # that is ``first``
             yield IterationReport("repair", len(trial), n_levels, n_points=len(trial[-1].source_vertices),
-                                  message="a source with parts missing: finishing another layout "
+                                  message=f"{why}: finishing another layout "
                                           + ("without the re-alignment" if solver is plain else "too"))
             records, orientation = yield from finish(list(trial), solver)
             if all(_layouts_apart(target_oracle, f[0][-1].final, records[-1].final) for f in finished):

@@ -10,7 +10,7 @@ import trimesh
 
 from gmds_core import GeodesicOracle, GMDSOptions, GMDSProblem, TriMesh, iter_match, read_mesh
 from gmds_core.errors import GMDSError
-from gmds_core.io.ground_truth import read_template_truth
+from gmds_core.io.ground_truth import GroundTruth, read_template_truth
 from gmds_core.shapes import icosphere, midpoint_subdivide
 from gmds_core.solver.decimated import coarse_problem, decimated_copy, needs_decimation
 from gmds_core.solver.evaluation import evaluate_truth
@@ -33,6 +33,18 @@ def _loop_subdivided(mesh: TriMesh, iterations: int = 1) -> TriMesh:
     """Loop subdivision: the old vertices keep their indices (smoothed), the new ones come after."""
     vertices, faces = trimesh.remesh.subdivide_loop(mesh.vertices, mesh.faces, iterations=iterations)
     return TriMesh(vertices, faces, name=mesh.name)
+
+
+def _subdivided_faust_pair(line: int) -> tuple[TriMesh, TriMesh, GroundTruth]:
+    """A faust_r pair (a line of pairs.txt) Loop-subdivided once, with its template points and their mirrors."""
+    folder = DATA / "faust_r"
+    pair = (folder / "pairs.txt").read_text().split("\n")[line].split()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the scans have vertices at one position
+        source, target = (_loop_subdivided(read_mesh(folder / f"meshes/{name}.off")) for name in pair)
+    corres = folder / "corres"
+    return source, target, read_template_truth(corres / f"{pair[0]}.vts", corres / f"{pair[1]}.vts", source, target,
+                                               corres / f"{pair[1]}.sym.vts")
 
 
 @pytest.fixture(scope="module")
@@ -116,13 +128,7 @@ def test_a_subdivided_faust_r_pair_is_matched_on_copies_and_mapped_at_every_full
     """faust_r line 10 (tr_reg_005 -> tr_reg_025, own triangulations) Loop-subdivided to about
     20,000 vertices and matched on copies of 3,000: measured 0.0127 direct error at the 5,000
     template points, as on the native meshes (0.0128; docs/benchmarks.md)."""
-    folder = DATA / "faust_r"
-    pair = (folder / "pairs.txt").read_text().split("\n")[10].split()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the scans have vertices at one position
-        source, target = (_loop_subdivided(read_mesh(folder / f"meshes/{name}.off")) for name in pair)
-    corres = folder / "corres"
-    truth = read_template_truth(corres / f"{pair[0]}.vts", corres / f"{pair[1]}.vts", source, target)
+    source, target, truth = _subdivided_faust_pair(10)
     options = GMDSOptions(coarse_mesh_vertices=3000, dense=True)
     reports, corr = _run(iter_match(GMDSProblem(source, target), options))
 
@@ -135,3 +141,23 @@ def test_a_subdivided_faust_r_pair_is_matched_on_copies_and_mapped_at_every_full
     assert len(corr.dense) == source.n_vertices and np.isfinite(corr.dense.bary).all()
     report = evaluate_truth(GeodesicOracle(target), truth, corr.dense)
     assert report.mean < 0.016 and not report.flipped
+
+
+@needs_data
+@pytest.mark.slow
+def test_a_map_that_turns_over_at_the_end_is_compared_with_the_other_finished_layouts():
+    """faust_r line 20 (tr_reg_020 -> tr_reg_024) Loop-subdivided to about 20,000 vertices, default
+    copies of 6,000: the best hypothesis finished turned over (orientation -0.52) and the next
+    one finished turned front onto back, which the retries kept (0.61 direct, 0.089 symmetric).
+    Compared by their finished scores, the best hypothesis finished without the spectral
+    re-alignment wins: measured 0.0138 at 300 template points (0.0150 on the native meshes)."""
+    source, target, truth = _subdivided_faust_pair(20)
+    keep = np.sort(np.random.default_rng(0).choice(len(truth), 300, replace=False))
+    truth = GroundTruth(truth.source_vertices[keep], truth.target_vertices[keep], truth.target_mirror[keep])
+    reports, corr = _run(iter_match(GMDSProblem(source, target), GMDSOptions(dense=True)))
+
+    assert any(r.message.startswith("the first map turned the surface over: finishing another layout")
+               for r in reports)
+    report = evaluate_truth(GeodesicOracle(target), truth, corr.dense)
+    assert not report.flipped
+    assert report.mean < 0.018
