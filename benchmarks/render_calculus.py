@@ -185,7 +185,7 @@ def virtual_makeup(frames: list[str], cache: Path) -> None:
         key = cache / f"makeup_{name}.npz"
         frame = load(faces / f"{name}.obj")
         if key.is_file():
-            from gmds_core.calculus.map_inversion import invert_dense_map
+            from gmds_core.map_inversion import invert_dense_map
 
             back = invert_dense_map(neutral, frame, load_correspondence(key).dense)
             meshes.append(transfer_texture(frame, neutral, back))

@@ -10,7 +10,7 @@ and Texture Manipulation" (IEEE TVCG 2007), Sections 2-4 (correspondence) and 5-
 from .calculus.blending import Blend, blend_pair, insert_frames
 from .calculus.ensemble import Ensemble, ShapeBasis, build_ensemble, corresponding_positions
 from .calculus.generated_textures import checkerboard, coordinate_colors, numbered_grid, projection_uv
-from .calculus.map_inversion import invert_dense_map
+from .map_inversion import invert_dense_map
 from .calculus.rigid_alignment import RigidTransform, fit_rigid
 from .calculus.texture_transfer import carry_uv, carry_values, transfer_colors, transfer_texture, transfer_uv
 from .errors import GMDSError, MeshError

@@ -3,7 +3,7 @@
 Pure numerics on gmds_core values (no Qt). A source vertex goes to the target through the
 dense map; a target vertex goes back to the closest point of the *pushed* source (the
 source triangles with their corners moved by the dense map), as
-:func:`gmds_core.calculus.map_inversion.invert_dense_map` does for every target vertex.
+:func:`gmds_core.map_inversion.invert_dense_map` does for every target vertex.
 Errors and distortions are known per sample (or per template point); a vertex that is not
 one shows its patch's value, and the note says so.
 """
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gmds_core import Correspondence, GMDSError, SurfacePoints, TriMesh
-from gmds_core.calculus.map_inversion import closest_points_on_triangles
+from gmds_core.map_inversion import closest_points_on_triangles
 
 from .analysis import Analysis
 

@@ -19,7 +19,8 @@ from ..mesh import TriMesh
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray
 from .rigid_alignment import RigidTransform, fit_rigid
-from .texture_transfer import check_dense_map, transfer_colors, transfer_texture
+from ..map_inversion import check_dense_map
+from .texture_transfer import transfer_colors, transfer_texture
 
 __all__ = ["Blend", "blend_pair", "insert_frames", "lerp"]
 

@@ -20,7 +20,7 @@ from ..mesh import TriMesh
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray
 from .rigid_alignment import fit_rigid
-from .texture_transfer import check_dense_map
+from ..map_inversion import check_dense_map
 
 __all__ = ["Ensemble", "ShapeBasis", "build_ensemble", "corresponding_positions"]
 

@@ -12,6 +12,7 @@ from itertools import product
 import numpy as np
 
 from ..errors import GMDSError
+from ..map_inversion import check_dense_map
 from ..mesh import TriMesh
 from ..surface_points import SurfacePoints, carry_values
 from ..typed import FloatArray, IndexArray
@@ -19,48 +20,12 @@ from ..typed import FloatArray, IndexArray
 __all__ = [
     "carry_uv",
     "carry_values",
-    "check_dense_map",
     "transfer_colors",
     "transfer_texture",
     "transfer_uv",
 ]
 
 _MAX_CHARTS = 4  # texture charts considered per mapped point (a seam vertex rarely joins more)
-
-
-def check_dense_map(source: TriMesh, target: TriMesh, dense: SurfacePoints | None) -> SurfacePoints:
-    """Stop a map that does not send every source vertex onto the target.
-
-    Parameters
-    ----------
-    source, target : TriMesh
-    dense : SurfacePoints or None
-        ``source.n_vertices`` points on ``target``.
-
-    Returns
-    -------
-    SurfacePoints
-        ``dense`` itself.
-
-    Raises
-    ------
-    GMDSError
-        When the map is missing (match with ``dense=True``), has the wrong length, or
-        refers to triangles the target does not have.
-    """
-    if dense is None:
-        raise GMDSError("the correspondence has no dense map: match with dense=True (command line: --dense)")
-    if len(dense) != source.n_vertices:
-        raise GMDSError(
-            f"the dense map has {len(dense)} points but {source.name} has {source.n_vertices} vertices: "
-            "it was computed for another source mesh"
-        )
-    if len(dense) and (dense.faces.min() < 0 or dense.faces.max() >= target.n_faces):
-        raise GMDSError(
-            f"the dense map refers to triangle {int(dense.faces.max())} but {target.name} has "
-            f"{target.n_faces}: it was computed for another target mesh"
-        )
-    return dense
 
 
 def carry_uv(target: TriMesh, points: SurfacePoints) -> FloatArray:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..calculus.map_inversion import invert_dense_map
+from ..map_inversion import invert_dense_map
 from ..calculus.texture_transfer import transfer_colors, transfer_texture
 from ..errors import GMDSError
 from ..generators import drain, relay

@@ -17,7 +17,7 @@ from gmds_core import (
     propagate_texture,
     write_mesh,
 )
-from gmds_core.calculus.map_inversion import closest_points_on_triangles
+from gmds_core.map_inversion import closest_points_on_triangles
 from gmds_core.shapes import humanoid, plane_grid
 
 SMALL = GMDSOptions(n_samples=30, levels=2, hypotheses=2)

@@ -12,12 +12,47 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..mesh import TriMesh
-from ..surface_points import SurfacePoints
-from ..typed import FloatArray
-from .texture_transfer import check_dense_map
+from .errors import GMDSError
+from .mesh import TriMesh
+from .surface_points import SurfacePoints
+from .typed import FloatArray
 
-__all__ = ["closest_points_on_triangles", "invert_dense_map"]
+__all__ = ["check_dense_map", "closest_points_on_triangles", "invert_dense_map", "invert_with_gaps"]
+
+
+def check_dense_map(source: TriMesh, target: TriMesh, dense: SurfacePoints | None) -> SurfacePoints:
+    """Stop a map that does not send every source vertex onto the target.
+
+    Parameters
+    ----------
+    source, target : TriMesh
+    dense : SurfacePoints or None
+        ``source.n_vertices`` points on ``target``.
+
+    Returns
+    -------
+    SurfacePoints
+        ``dense`` itself.
+
+    Raises
+    ------
+    GMDSError
+        When the map is missing (match with ``dense=True``), has the wrong length, or
+        refers to triangles the target does not have.
+    """
+    if dense is None:
+        raise GMDSError("the correspondence has no dense map: match with dense=True (command line: --dense)")
+    if len(dense) != source.n_vertices:
+        raise GMDSError(
+            f"the dense map has {len(dense)} points but {source.name} has {source.n_vertices} vertices: "
+            "it was computed for another source mesh"
+        )
+    if len(dense) and (dense.faces.min() < 0 or dense.faces.max() >= target.n_faces):
+        raise GMDSError(
+            f"the dense map refers to triangle {int(dense.faces.max())} but {target.name} has "
+            f"{target.n_faces}: it was computed for another target mesh"
+        )
+    return dense
 
 
 def closest_points_on_triangles(points: FloatArray, triangles: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -67,6 +102,24 @@ def closest_points_on_triangles(points: FloatArray, triangles: FloatArray) -> tu
 def invert_dense_map(source: TriMesh, target: TriMesh, dense: SurfacePoints, *, candidates: int = 24) -> SurfacePoints:
     """Map every target vertex back onto the source through the pushed source surface.
 
+    :func:`invert_with_gaps` without the gaps (same parameters).
+
+    Returns
+    -------
+    SurfacePoints
+        M_t points on ``source``, one per target vertex, in target vertex order.
+    """
+    return invert_with_gaps(source, target, dense, candidates=candidates)[0]
+
+
+def invert_with_gaps(source: TriMesh, target: TriMesh, dense: SurfacePoints, *,
+                     candidates: int = 24) -> tuple[SurfacePoints, FloatArray]:
+    """Every target vertex back onto the source, and how far it lies from the pushed source.
+
+    Where the source covers the target the gap is the chord of a triangle, well under an edge
+    length; where the source has a part missing, the target's vertices there are as far from the
+    pushed source as from its rim.
+
     Parameters
     ----------
     source : TriMesh
@@ -80,8 +133,10 @@ def invert_dense_map(source: TriMesh, target: TriMesh, dense: SurfacePoints, *, 
 
     Returns
     -------
-    SurfacePoints
+    points : SurfacePoints
         M_t points on ``source``, one per target vertex, in target vertex order.
+    gaps : (M_t,) float
+        Distance in space from each target vertex to the closest point of the pushed source.
     """
     check_dense_map(source, target, dense)
     pushed = dense.to_cartesian(target)[source.faces]  # (F_s, 3, 3)
@@ -98,4 +153,4 @@ def invert_dense_map(source: TriMesh, target: TriMesh, dense: SurfacePoints, *, 
         bary, d = closest_points_on_triangles(target.vertices, pushed[near[:, j]])
         closer = d < best_d
         best_face[closer], best_bary[closer], best_d[closer] = near[closer, j], bary[closer], d[closer]
-    return SurfacePoints(best_face, best_bary)
+    return SurfacePoints(best_face, best_bary), np.sqrt(best_d)
