@@ -27,6 +27,16 @@ def faust_template(name: str, mirrored: bool = False) -> np.ndarray:
     return np.loadtxt(DATA / f"faust_r/corres/{name}{'.sym' if mirrored else ''}.vts", dtype=np.int64) - 1
 
 
+def run_steps(steps):
+    """Every report of a generator, and what it returns."""
+    reports = []
+    while True:
+        try:
+            reports.append(next(steps))
+        except StopIteration as done:
+            return reports, done.value
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)

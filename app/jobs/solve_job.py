@@ -18,6 +18,7 @@ from gmds_core.generators import relay
 from gmds_core.io.ground_truth import GroundTruth
 
 from ..model.analysis import Analysis, analyse
+from ..model.unmatched import unmatched_summary, unmatched_vertices
 from .analysis_job import log_error_report
 from .oracle_cache import OracleCache, oracle_reports
 
@@ -132,17 +133,24 @@ class SolveJob:
             window.document.set_live(latest)
 
     def on_finished(self, window) -> None:
-        """Give the result and its views to the document; log its quality and error."""
+        """Give the result and its views to the document; log its quality, what has no image, and its error."""
         corr = self.correspondence
         window.document.set_result(corr, self.analysis)
         window.progress.log(
             f"done: {len(corr.source_vertices)} points, stress {corr.stress:.4g}, "
             f"distortion {corr.distortion:.4g}, {len(corr.levels)} levels"
         )
+        said = []
         if corr.quality is not None:
             window.progress.log(corr.quality.summary())
             if corr.quality.doubtful:
-                window.show_message("The map is doubtful: see the Accuracy panel")
+                said.append("The map is doubtful: see the Accuracy panel")
+        no_image = unmatched_summary(unmatched_vertices(corr, self.problem.source.n_vertices))
+        if no_image:
+            window.progress.log(no_image)
+            said.append(no_image)
+        if said:
+            window.show_message("; ".join(said))
         log_error_report(window, self.analysis)
 
     def on_stopped(self, window, outcome: str) -> None:

@@ -5,7 +5,9 @@ dense map; a target vertex goes back to the closest point of the *pushed* source
 source triangles with their corners moved by the dense map), as
 :func:`gmds_core.map_inversion.invert_dense_map` does for every target vertex.
 Errors and distortions are known per sample (or per template point); a vertex that is not
-one shows its patch's value, and the note says so.
+one shows its patch's value, and the note says so. On a target with parts missing, a source
+vertex flagged unmatched (:mod:`.unmatched`) has no image, and a target vertex goes back only
+to the source triangles that have one.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from gmds_core import Correspondence, GMDSError, SurfacePoints, TriMesh
 from gmds_core.map_inversion import closest_points_on_triangles
 
 from .analysis import Analysis
+from .unmatched import NO_IMAGE_REASON, unmatched_vertices
 
 __all__ = ["OTHER", "SurfaceImage", "VertexInspection", "inspect_vertex", "parse_vertex_id"]
 
@@ -87,7 +90,8 @@ class VertexInspection:
     vertex : int
     position : (3,) float
     image : SurfaceImage or None
-        On the other surface; None without an analysed result.
+        On the other surface; None without an analysed result, or for a source vertex with no
+        image on the target.
     error : float or None
         Geodesic error against the ground truth over sqrt(target area).
     error_note : str
@@ -100,6 +104,10 @@ class VertexInspection:
     distortion : float or None
         Per-point distortion (RMS pair residual over sqrt(target area)).
     distortion_note : str
+    image_note : str
+        Why there is no image, when there is none.
+    unmatched : bool
+        A source vertex with no image on the target (the target has parts missing there).
     """
 
     role: str
@@ -112,13 +120,15 @@ class VertexInspection:
     true_distance: float | None = None
     distortion: float | None = None
     distortion_note: str = "no result"
+    image_note: str = "none (no analysed result; press Run, F5)"
+    unmatched: bool = False
 
     def lines(self) -> list[str]:
         """The inspector's text, one ``label: value`` line each."""
         other = OTHER[self.role]
         rows = [f"{self.role} vertex: {self.vertex}", f"position: {_vector(self.position)}"]
         if self.image is None:
-            rows.append(f"image on the {other}: none (no analysed result; press Run, F5)")
+            rows.append(f"image on the {other}: {self.image_note}")
         else:
             rows += [
                 f"image on the {other}: face {self.image.face}",
@@ -150,13 +160,23 @@ def _surface_image(mesh: TriMesh, face: int, bary: np.ndarray) -> SurfaceImage:
                         int(point.nearest_vertices(mesh)[0]))
 
 
-def _target_image(source: TriMesh, target: TriMesh, dense: SurfacePoints, vertex: int) -> SurfaceImage:
-    """The closest point of the pushed source to a target vertex, read on the source."""
-    pushed = dense.to_cartesian(target)[source.faces]  # (F_s, 3, 3)
-    point = np.broadcast_to(target.vertices[vertex], (source.n_faces, 3))
+def _target_image(
+    source: TriMesh, target: TriMesh, dense: SurfacePoints, vertex: int, unmatched: np.ndarray | None = None
+) -> SurfaceImage | None:
+    """The closest point of the pushed source to a target vertex, read on the source.
+
+    Source triangles with an ``unmatched`` ((M_s,) bool) corner are left out: their corners lie
+    on the target's nearest place, not on images. None when no triangle is left.
+    """
+    kept = np.ones(source.n_faces, dtype=bool) if unmatched is None else ~unmatched[source.faces].any(axis=1)
+    faces = np.flatnonzero(kept)
+    if not len(faces):
+        return None
+    pushed = dense.to_cartesian(target)[source.faces[faces]]  # (F, 3, 3)
+    point = np.broadcast_to(target.vertices[vertex], (len(faces), 3))
     bary, distance_sq = closest_points_on_triangles(point, pushed)
-    face = int(np.argmin(distance_sq))
-    return _surface_image(source, face, bary[face])
+    best = int(np.argmin(distance_sq))
+    return _surface_image(source, int(faces[best]), bary[best])
 
 
 def inspect_vertex(
@@ -185,6 +205,11 @@ def inspect_vertex(
     """
     mesh = source if role == "source" else target
     position = np.array(mesh.vertices[vertex], dtype=np.float64)
+    unmatched = unmatched_vertices(result, source.n_vertices)
+    if role == "source" and unmatched is not None and unmatched[vertex]:
+        note = "none, it has no image on the target"
+        return VertexInspection(role, vertex, position, error_note=note, distortion_note=note,
+                                image_note=f"{note} ({NO_IMAGE_REASON}; shown grey)", unmatched=True)
     if result is None or analysis is None:
         note = "no result (press Run, F5)" if result is None else "computing the analysis"
         return VertexInspection(role, vertex, position, error_note=note, distortion_note=note)
@@ -198,7 +223,11 @@ def inspect_vertex(
         what = f"at this sample (#{index})" if len(own) else \
             f"of its patch's sample #{index} (source vertex {int(samples[index])})"
     else:
-        image = _target_image(source, target, analysis.dense, vertex)
+        image = _target_image(source, target, analysis.dense, vertex, unmatched)
+        if image is None:
+            note = f"none, no source vertex has an image on the target ({NO_IMAGE_REASON})"
+            return VertexInspection(role, vertex, position, error_note=note, distortion_note=note,
+                                    image_note=note)
         through = image.nearest_vertex
         error, note, true_vertex, true_distance = _source_scores(
             through, analysis.dense.to_cartesian(target)[through], target, result, analysis)

@@ -1,4 +1,5 @@
-"""Accuracy against ground truth: the cumulative error curve and its summary."""
+"""Accuracy against ground truth: the cumulative error curve and its summary; the result's own figures,
+doubts, and how much of the source has no image on a target with parts missing."""
 
 from __future__ import annotations
 
@@ -8,7 +9,9 @@ from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
 from ..model.analysis import ERROR_CURVE_MAX, error_curve
 from ..model.document import Document
+from ..model.unmatched import unmatched_summary, unmatched_vertices
 from ..views.line_plot import LinePlot
+from ..views.palette import NO_IMAGE_RGB
 
 __all__ = ["AccuracyPanel"]
 
@@ -29,7 +32,9 @@ class AccuracyPanel(QWidget):
         self.quality.setWordWrap(True)
         self.quality.setToolTip(
             "Figures of the result that need no ground truth: the RMS pair residual over the square root "
-            "of the target's area, and whether the map keeps the surface's orientation (+1) or mirrors it (-1)"
+            "of the target's area, and whether the map keeps the surface's orientation (+1) or mirrors it "
+            "(-1); on a target with parts missing, the share of the source with no image there (grey on the "
+            "source view)"
         )
         layout = QVBoxLayout(self)
         layout.addWidget(self.quality)
@@ -56,15 +61,19 @@ class AccuracyPanel(QWidget):
             self.plot.set_data(*error_curve(analysis.errors))
 
     def _show_quality(self) -> None:
-        """The result's unitless figures, and its doubts in red."""
+        """The result's unitless figures, its doubts in red, and the share of the source with no image."""
         result = self._doc.result
         quality = None if result is None else result.quality
-        if quality is None:
-            self.quality.setText("")
-            return
-        text = (f"relative distortion {quality.relative_distortion:.4f}, "
-                f"orientation agreement {quality.orientation:+.2f}")
-        if quality.doubtful:
-            doubts = "<br>".join(html.escape(d) for d in quality.doubts)
-            text += f"<br><span style='color:#e04040'><b>Doubtful map:</b> {doubts}</span>"
-        self.quality.setText(text)
+        lines = []
+        if quality is not None:
+            lines.append(f"relative distortion {quality.relative_distortion:.4f}, "
+                         f"orientation agreement {quality.orientation:+.2f}")
+            if quality.doubtful:
+                doubts = "<br>".join(html.escape(d) for d in quality.doubts)
+                lines.append(f"<span style='color:#e04040'><b>Doubtful map:</b> {doubts}</span>")
+        source = self._doc.mesh("source")
+        no_image = "" if source is None else unmatched_summary(unmatched_vertices(result, source.n_vertices))
+        if no_image:
+            swatch = "#" + "".join(f"{c:02x}" for c in NO_IMAGE_RGB)  # the grey of the source view
+            lines.append(f"<span style='color:{swatch}'>&#9632;</span> <b>No image:</b> {html.escape(no_image)}")
+        self.quality.setText("<br>".join(lines))

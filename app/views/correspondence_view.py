@@ -3,7 +3,9 @@
 Patches (Fig. 4): every vertex takes the colour of its geodesically nearest sample (source)
 or embedded point (target), one colour per point on both surfaces. The dense view carries
 coordinate colours from the target to the source through the dense map. The masked region
-is tinted on the source whatever the mode.
+is tinted on the source whatever the mode, and so are the source vertices with no image on
+a target that has parts missing (:mod:`app.model.unmatched`): grey over the mode's colours,
+and the hover marks no image for them.
 """
 
 from __future__ import annotations
@@ -15,16 +17,19 @@ from scipy.spatial import cKDTree
 from gmds_core import GMDSError, carry_values
 
 from ..model.document import Document
+from ..model.unmatched import NO_IMAGE_REASON, unmatched_legend, unmatched_vertices
 from .mesh_view import MeshView
 from .palette import (
     HOVER_RGB,
     MASK_RGB,
+    NO_IMAGE_RGB,
     SURFACE_RGB,
     coordinate_colours,
     distinct_colours,
     scalar_colours,
     to_rgb8,
 )
+from .texture_view import without_image
 
 __all__ = ["COLOUR_MODES", "CorrespondenceView", "tinted"]
 
@@ -76,6 +81,8 @@ class CorrespondenceView(QObject):
         self.mode = "shape"
         self._base: dict[str, np.ndarray | None] = dict.fromkeys(views)
         self._dense_positions: np.ndarray | None = None
+        #: the source vertices the tree of dense images holds (those with an image), (k,) int
+        self._matched: np.ndarray | None = None
         self._dense_tree: cKDTree | None = None
         #: gives the "texture" mode its colours (a TextureView); set by the window
         self.texture = None
@@ -129,6 +136,11 @@ class CorrespondenceView(QObject):
                 return plain, ""
             # an image is drawn through the UVs, untinted (white); coordinate colours are vertex colours
             self._textures = {role: p for role, p in painted.items() if p.image is not None}
+            unmatched = self.unmatched()
+            if "source" in self._textures and unmatched is not None:
+                # faces with no image at any corner show the grey, not the texture smeared there
+                blank = unmatched[doc.mesh("source").faces].all(axis=1)
+                self._textures["source"] = without_image(painted["source"], blank)
             return {role: np.full_like(plain[role], 255) if p.image is not None else to_rgb8(p.colours)
                     for role, p in painted.items()}, legend
         n = len(result.source_vertices)
@@ -188,19 +200,32 @@ class CorrespondenceView(QObject):
         self._textures = {}
         base, legend = self._mode_colours()
         self._base = base
-        self._dense_positions = self._dense_tree = None
+        self._dense_positions = self._matched = self._dense_tree = None
         scalar = self.mode in self.ranges and legend != ""
+        no_image = unmatched_legend(self.unmatched())
         for role, view in self._views.items():
-            view.set_text("legend", legend if role == "target" else "", "lower_left", 9)
+            view.set_text("legend", legend if role == "target" else no_image, "lower_left", 9)
             view.set_colour_bar(self.mode if scalar and role == "target" else None, SCALAR_CMAP,
                                 0.0, self.ranges.get(self.mode, 1.0))
             view.set_colours(self._shown(role))
             painted = self._textures.get(role)
             view.set_texture(None if painted is None else painted.mesh, None if painted is None else painted.image)
 
-    def _shown(self, role: str) -> np.ndarray:
+    def unmatched(self) -> np.ndarray | None:
+        """(M_s,) bool: the shown result's source vertices with no image on the target, or None."""
+        source = self._doc.mesh("source")
+        return None if source is None else unmatched_vertices(self._doc.result, source.n_vertices)
+
+    def _shown(self, role: str, ids: np.ndarray | None = None) -> np.ndarray:
+        """(M, 3) uint8, or (k, 3) of ``ids``: the base colours as drawn (source: no image grey, mask tint)."""
         base = self._base[role]
-        return tinted(base, self._doc.mask) if role == "source" else base
+        if role != "source":
+            return base
+        out = np.array(base if ids is None else base[ids], dtype=np.uint8)
+        unmatched, mask = self.unmatched(), self._doc.mask
+        if unmatched is not None:
+            out[unmatched if ids is None else unmatched[ids]] = NO_IMAGE_RGB
+        return tinted(out, mask if ids is None or mask is None else mask[ids])
 
     def _on_mask_changed(self, ids) -> None:
         base, mask = self._base.get("source"), self._doc.mask
@@ -211,7 +236,7 @@ class CorrespondenceView(QObject):
             view.set_colours(self._shown("source"))
             return
         ids = np.asarray(ids)
-        view.set_colours(tinted(base[ids], mask[ids]), ids)  # only the dab's vertices change
+        view.set_colours(self._shown("source", ids), ids)  # only the dab's vertices change
 
     # ---------------------------------------------------------------- hover
     def image_of(self, role: str, vertex: int) -> np.ndarray | None:
@@ -225,8 +250,9 @@ class CorrespondenceView(QObject):
         Returns
         -------
         (3,) float or None
-            On the target, the dense image of a source vertex; on the source, the vertex whose
-            dense image is nearest to the target vertex. None without an analysed result.
+            On the target, the dense image of a source vertex; on the source, the vertex with an
+            image whose dense image is nearest to the target vertex. None without an analysed
+            result, for a source vertex with no image on the target, or when none has one.
         """
         analysis = self._doc.analysis
         if analysis is None:
@@ -234,15 +260,33 @@ class CorrespondenceView(QObject):
         source, target = self._doc.mesh("source"), self._doc.mesh("target")
         if self._dense_positions is None:
             self._dense_positions = analysis.dense.to_cartesian(target)
-            self._dense_tree = cKDTree(self._dense_positions)
+            unmatched = self.unmatched()
+            # an unmatched vertex's dense image is the target's nearest place: no preimage of it
+            self._matched = np.arange(source.n_vertices) if unmatched is None else np.flatnonzero(~unmatched)
+            self._dense_tree = cKDTree(self._dense_positions[self._matched])
         if role == "source":
-            return self._dense_positions[vertex]
+            return None if self._has_no_image(role, vertex) else self._dense_positions[vertex]
+        if not len(self._matched):
+            return None
         _, nearest = self._dense_tree.query(target.vertices[vertex])
-        return source.vertices[int(nearest)]
+        return source.vertices[int(self._matched[nearest])]
+
+    def _has_no_image(self, role: str, vertex: int) -> bool:
+        """Whether a vertex is a source vertex the shown result gives no image on the target."""
+        unmatched = self.unmatched() if role == "source" and vertex >= 0 else None
+        return unmatched is not None and bool(unmatched[vertex])
 
     def mark(self, role: str, vertex: int) -> None:
         """Mark a vertex of one view and its image on the other (vertex -1 clears)."""
         other = "target" if role == "source" else "source"
+        if self._has_no_image(role, vertex):
+            # marked on the source alone: the target has nothing to show for it
+            if self._views[other].has_overlay("hover"):
+                self._views[other].remove_overlay("hover")
+            here = self._doc.mesh(role).vertices[vertex]
+            self._views[role].set_overlay("hover", here[None], HOVER_RGB, size=18)
+            self.message.emit(f"{role} vertex {vertex} has no image on the {other}: {NO_IMAGE_REASON}")
+            return
         image = None if vertex < 0 else self.image_of(role, vertex)
         if image is None:
             for view in self._views.values():

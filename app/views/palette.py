@@ -11,6 +11,7 @@ __all__ = [
     "HOVER_RGB",
     "INITIAL_RGB",
     "MASK_RGB",
+    "NO_IMAGE_RGB",
     "RESULT_RGB",
     "SAMPLE_RGB",
     "SURFACE_RGB",
@@ -26,6 +27,9 @@ BACKGROUND = "#262a33"
 SURFACE_RGB = np.array([200, 190, 170], dtype=np.uint8)
 #: tint of the masked (lip) region
 MASK_RGB = np.array([220, 40, 40], dtype=np.uint8)
+#: source vertices with no image on the target (parts missing there): a cool dark grey, apart from the
+#: plain surface, the grey of a scalar with no value (128) and the background
+NO_IMAGE_RGB = np.array([96, 100, 110], dtype=np.uint8)
 #: Fig. 11 styles: source samples white, initialization green, optimized result blue
 SAMPLE_RGB = (1.0, 1.0, 1.0)
 INITIAL_RGB = (0.1, 0.85, 0.2)

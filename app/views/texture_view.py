@@ -6,12 +6,14 @@ Both views draw it as a texture: the image through each mesh's UVs (the target's
 source the UVs carried through the dense map, as the exported OBJ has them), so a numbered
 grid stays readable to the cell. Coordinate colours have no image and stay vertex colours.
 Pure numerics here are cheap (a few hundred ms at 20k vertices) and run on the GUI thread;
-the dense map itself comes from the worker's analysis.
+the dense map itself comes from the worker's analysis. Source faces with no image on a target
+that has parts missing can be drawn without the image (:func:`without_image`), so the view's
+grey shows there instead of the texture the map smeared from the target's nearest place.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from PySide6.QtCore import QObject, Signal
@@ -31,6 +33,7 @@ __all__ = [
     "TexturedPair",
     "carry_texture",
     "paint",
+    "without_image",
 ]
 
 #: texture choices and their menu names
@@ -42,6 +45,9 @@ TEXTURE_KINDS = {
 }
 #: width and height of generated images (a 10 x 10 grid keeps its numbers readable)
 GENERATED_SIZE = 512
+#: rows of white added above and below an image for faces drawn without it (wide enough that
+#: filtering at the band's middle reads no image pixel)
+BLANK_ROWS = 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,6 +127,43 @@ def carry_texture(source: TriMesh, target: TriMesh, dense: SurfacePoints, kind: 
         mesh = transfer_texture(source, lent.mesh, dense)
         carried = Painted(mesh, lent.image, vertex_texture_colors(mesh, lent.image))
     return TexturedPair(kind, lent, carried)
+
+
+def without_image(painted: Painted, faces: np.ndarray) -> Painted:
+    """The painted mesh with some faces drawn white, whatever the image (the view's colours then show).
+
+    The image gets :data:`BLANK_ROWS` white rows above and below; the v coordinates are squeezed
+    into the original rows (u is kept, so a texture that wraps around in u still does) and the
+    chosen faces' corners sample the middle of a white band (either band: both ends are white,
+    whichever way up the image is drawn).
+
+    Parameters
+    ----------
+    painted : Painted
+        With an image and v coordinates in [0, 1] (one tiled in v is returned as it is).
+    faces : (F,) bool
+        The faces to draw without the image.
+
+    Returns
+    -------
+    Painted
+        Same colours; ``mesh`` with one more UV, ``image`` (H + 2 BLANK_ROWS, W, 3) uint8.
+    """
+    mesh, faces = painted.mesh, np.asarray(faces, dtype=bool)
+    if painted.image is None or not faces.any() or np.any((mesh.uv[:, 1] < 0) | (mesh.uv[:, 1] > 1)):
+        return painted
+    image = np.asarray(painted.image)
+    if image.dtype != np.uint8:
+        image = np.clip(np.rint(image * 255.0), 0, 255).astype(np.uint8)
+    rows = image.shape[0]
+    band = np.full((BLANK_ROWS, image.shape[1], 3), 255, dtype=np.uint8)
+    padded = np.concatenate([band, image, band])
+    uv = np.array(mesh.uv, dtype=np.float64)
+    uv[:, 1] = (BLANK_ROWS + uv[:, 1] * rows) / len(padded)
+    uv = np.vstack([uv, [0.5, 0.5 * BLANK_ROWS / len(padded)]])
+    face_uv = np.array(mesh.face_uv)
+    face_uv[faces] = len(uv) - 1
+    return Painted(replace(mesh, uv=uv, face_uv=face_uv), padded, painted.colours)
 
 
 class TextureView(QObject):

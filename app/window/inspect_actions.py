@@ -20,6 +20,7 @@ from gmds_core import GMDSError
 
 from ..files.exporting import write_png
 from ..model.camera_bookmarks import CameraBookmarks
+from ..model.unmatched import NO_IMAGE_REASON
 from ..model.vertex_inspection import OTHER, VertexInspection, inspect_vertex, parse_vertex_id
 from ..panels.bookmark_panel import BookmarkPanel
 from ..panels.inspect_panel import InspectPanel
@@ -138,8 +139,9 @@ class Inspector(QObject):
         """Inspect a vertex of ``"source"`` or ``"target"`` (an id or its typed text).
 
         The inspector shows its position, its image through the dense map, its error and
-        distortion; both views mark the vertex and its image. An id out of range is refused
-        with a message naming the valid range; False then.
+        distortion; both views mark the vertex and its image (a source vertex with no image on
+        the target is marked on the source alone, and the texts say so). An id out of range is
+        refused with a message naming the valid range; False then.
         """
         doc = self.w.document
         try:
@@ -158,8 +160,13 @@ class Inspector(QObject):
         self._show(centre=self.panel.centre_box.isChecked())
         self.show_dock(INSPECT_DOCK)
         image = self.inspection.image
-        self.w.show_message(f"inspecting {role} vertex {vertex}" + (
-            "" if image is None else f" -> {OTHER[role]} face {image.face}, nearest vertex {image.nearest_vertex}"))
+        if self.inspection.unmatched:
+            where = f": no image on the {OTHER[role]}, {NO_IMAGE_REASON}"
+        elif image is None:
+            where = ""
+        else:
+            where = f" -> {OTHER[role]} face {image.face}, nearest vertex {image.nearest_vertex}"
+        self.w.show_message(f"inspecting {role} vertex {vertex}{where}")
         return True
 
     def _show(self, centre: bool = False) -> None:

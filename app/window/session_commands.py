@@ -12,6 +12,7 @@ from PySide6.QtWidgets import QMessageBox
 from gmds_core import GMDSError, read_mesh
 
 from ..files.session import SESSION_SUFFIX, Session, read_session, write_session
+from ..model.unmatched import unmatched_summary, unmatched_vertices
 from ..views.correspondence_view import COLOUR_MODES
 from .file_commands import MESH_FILTER
 from .file_dialogs import ask_open_path, ask_save_path
@@ -123,6 +124,10 @@ class SessionCommands:
             self.changes.mark_unsaved()
         for line in located:
             self.progress.log(f"{line}: save the session (Ctrl+S) to keep the new place")
+        no_image = unmatched_summary(self.colours.unmatched())
+        if no_image:
+            self.progress.log(f"the session's result: {no_image}")
+            self.show_message(no_image)
         self.title.refresh()
         if session.result is not None:
             self.analyse_result()
@@ -193,6 +198,7 @@ class SessionCommands:
             or corr.target_points.faces.max() >= target.n_faces
         ):
             raise GMDSError("its result refers to vertices or faces the meshes do not have")
+        unmatched_vertices(corr, source.n_vertices)  # flags of another source are refused
 
     def _save_session_here(self) -> None:
         if self.session_path is None:

@@ -53,6 +53,10 @@ def _cmd_match(args) -> int:
         f"relative distortion {quality.relative_distortion:.4f}, orientation agreement {quality.orientation:+.2f}, "
         f"written to {args.output}"
     )
+    if corr.unmatched is not None:
+        print(f"{int(corr.unmatched.sum())} of {len(corr.unmatched)} source vertices "
+              f"({100 * float(corr.unmatched.mean()):.1f} %) have no image: {target.name} has parts missing "
+              "there (saved as 'unmatched'; paint them out with --mask-source to match as given)")
     for doubt in quality.doubts:
         print(f"gmds: warning: the map is doubtful: {doubt}", file=sys.stderr)
     return 0

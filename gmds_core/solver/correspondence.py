@@ -12,7 +12,7 @@ from ..atomic import atomic_write
 from ..errors import GMDSError
 from ..mesh import TriMesh
 from ..surface_points import SurfacePoints
-from ..typed import FloatArray, IndexArray
+from ..typed import BoolArray, FloatArray, IndexArray
 from .quality import MatchQuality
 
 __all__ = ["Correspondence", "LevelRecord", "load_correspondence"]
@@ -67,6 +67,10 @@ class Correspondence:
         Image of every source vertex (``n_source_vertices`` points), when asked for.
     quality : MatchQuality or None
         Unitless figures of the match and its doubts (:mod:`~gmds_core.solver.quality`).
+    unmatched : (n_source_vertices,) bool or None
+        Source vertices with no image on the target, which has parts missing there
+        (:mod:`~gmds_core.solver.partial_target`); their ``dense`` images are the nearest place the
+        target has, not a correspondence. None when the target covers the whole source.
     """
 
     source_vertices: IndexArray
@@ -77,6 +81,7 @@ class Correspondence:
     levels: tuple[LevelRecord, ...] = field(default=())
     dense: SurfacePoints | None = None
     quality: MatchQuality | None = None
+    unmatched: BoolArray | None = None
 
     def target_positions(self, target: TriMesh) -> FloatArray:
         """(N, 3) float: the sample images in space."""
@@ -89,7 +94,8 @@ class Correspondence:
         (N, 3), ``stress``, ``distortion``, ``weights`` (N, N), per-level arrays
         ``level_sizes``, ``level_initial_faces``/``_barycentric`` and
         ``level_stress``, and with a dense map ``dense_target_faces`` (M,) and
-        ``dense_target_barycentric`` (M, 3), and the unitless figures of the match
+        ``dense_target_barycentric`` (M, 3), ``unmatched`` (M,) bool for a target with parts
+        missing, and the unitless figures of the match
         ``relative_distortion``, ``orientation_agreement`` and ``doubts`` (one sentence each,
         empty when nothing looks wrong).
         """
@@ -118,6 +124,8 @@ class Correspondence:
         if self.dense is not None:
             arrays["dense_target_faces"] = self.dense.faces
             arrays["dense_target_barycentric"] = self.dense.bary
+        if self.unmatched is not None:
+            arrays["unmatched"] = np.asarray(self.unmatched, dtype=bool)
         path.parent.mkdir(parents=True, exist_ok=True)
         with atomic_write(path) as fh:
             np.savez_compressed(fh, **arrays)
@@ -205,6 +213,9 @@ def _correspondence_from_arrays(data) -> Correspondence:
     dense = None
     if "dense_target_faces" in data.files:
         dense = _surface_points(data, "dense_target_faces", "dense_target_barycentric")
+    unmatched = np.asarray(data["unmatched"], dtype=bool) if "unmatched" in data.files else None
+    if unmatched is not None and (unmatched.ndim != 1 or (dense is not None and len(unmatched) != len(dense))):
+        raise GMDSError(f"unmatched has shape {unmatched.shape}, expected one flag per source vertex")
     weights = data["weights"].astype(np.float64) if "weights" in data.files else np.ones((n, n))
     if weights.shape != (n, n):
         raise GMDSError(f"weights has shape {weights.shape}, expected ({n}, {n})")
@@ -222,4 +233,5 @@ def _correspondence_from_arrays(data) -> Correspondence:
         levels=tuple(levels),
         dense=dense,
         quality=quality,
+        unmatched=unmatched,
     )

@@ -33,6 +33,7 @@ from .levels import LevelSolver
 from .options import GMDSOptions
 from .orientation import orientation_agreement
 from .partial import boundary_weights, coarse_away_from_cuts, consistency_weights, crop
+from .partial_target import iter_onto_partial_target
 from .problem import GMDSProblem, IterationReport
 from .quality import ADVICE, DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
 from .second_start import MapScore, better_map, iter_signature_map, preference_keys, score_map
@@ -107,6 +108,9 @@ def iter_match(
     Returns
     -------
     Correspondence
+        With ``unmatched`` set when the target has parts missing (more boundary loops than the
+        source, and no source mask): then the target is matched into the source and the map
+        turned round.
 
     Notes
     -----
@@ -117,9 +121,18 @@ def iter_match(
     """
     options = options or GMDSOptions()
     with threadpool_limits(limits=1, user_api="blas"):
-        if needs_decimation(problem, options):
-            return (yield from iter_on_decimated_copies(problem, options, lambda p, o: _solve(p, o, None, None)))
-        return (yield from _solve(problem, options, source_oracle, target_oracle))
+        if problem.partial_target and problem.source_mask is None:
+            # matched the other way round (:mod:`~gmds_core.solver.partial_target`): the oracles swap too
+            return (yield from iter_onto_partial_target(
+                problem, options, lambda p, o: _sized(p, o, target_oracle, source_oracle)))
+        return (yield from _sized(problem, options, source_oracle, target_oracle))
+
+
+def _sized(problem, options, source_oracle, target_oracle):
+    """The match, on decimated copies when the meshes are large."""
+    if needs_decimation(problem, options):
+        return (yield from iter_on_decimated_copies(problem, options, lambda p, o: _solve(p, o, None, None)))
+    return (yield from _solve(problem, options, source_oracle, target_oracle))
 
 
 def _solve(problem, options, source_oracle, target_oracle):

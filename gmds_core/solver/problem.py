@@ -53,6 +53,11 @@ class GMDSProblem:
         with a hand out of view, legs cut by the frame, a hole)."""
         return self.source.n_boundary_loops > self.target.n_boundary_loops
 
+    @property
+    def partial_target(self) -> bool:
+        """Whether the target has parts missing: more boundary loops than the source."""
+        return self.target.n_boundary_loops > self.source.n_boundary_loops
+
     def __post_init__(self) -> None:
         if (self.seed_source is None) != (self.seed_target is None):
             raise GMDSError("seeds come in pairs: give source and target ids together")

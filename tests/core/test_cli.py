@@ -5,11 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gmds_core import read_mesh
+from gmds_core import GeodesicOracle, read_mesh
 from gmds_core.cli.main import main
+from gmds_core.io.mesh_io import write_mesh
 from gmds_core.shapes.demo_pair import write_demo_pair
 from gmds_core.solver.correspondence import load_correspondence
 from gmds_core.solver.gmds import SEED_SLACK
+from gmds_core.solver.partial import crop
 
 
 @pytest.fixture(scope="module")
@@ -117,3 +119,23 @@ def test_switch_flags_match_the_options(demo, tmp_path, flag, samples, levels, o
     np.testing.assert_array_equal(data["target_faces"], expected.target_points.faces)
     np.testing.assert_allclose(data["target_barycentric"], expected.target_points.bary)
 
+
+
+def test_a_target_with_a_part_missing_reports_the_source_vertices_without_an_image(demo, tmp_path, capsys):
+    """The demo target without the ball of 0.3 around its highest vertex: the source's vertices
+    there (the same ids: the pair is one mesh posed twice) are saved and reported unmatched."""
+    src, tgt = demo
+    target = read_mesh(tgt)
+    top = int(np.argmax(target.vertices[:, 1]))
+    cut, kept = crop(target, GeodesicOracle(target).distance_to_set(np.array([top])) < 0.3)
+    cut_path = tmp_path / "cut.obj"
+    write_mesh(cut, cut_path)
+    out = tmp_path / "out.npz"
+    assert main(["match", str(src), str(cut_path), "-o", str(out), "--samples", "60", "--levels", "4", "--dense"]) == 0
+    printed = capsys.readouterr().out
+    assert "have no image" in printed and "has parts missing" in printed
+    unmatched = load_correspondence(out).unmatched
+    gone = np.ones(target.n_vertices, dtype=bool)
+    gone[kept] = False
+    assert np.mean(unmatched[gone]) > 0.7
+    assert np.mean(unmatched[~gone]) < 0.05

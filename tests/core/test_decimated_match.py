@@ -16,17 +16,7 @@ from gmds_core.solver.decimated import coarse_problem, decimated_copy, needs_dec
 from gmds_core.solver.evaluation import evaluate_truth
 from gmds_core.surface_points import SurfacePoints
 
-from ..conftest import DATA, needs_data
-
-
-def _run(steps):
-    """The reports of a generator and what it returns."""
-    reports = []
-    while True:
-        try:
-            reports.append(next(steps))
-        except StopIteration as done:
-            return reports, done.value
+from ..conftest import DATA, needs_data, run_steps
 
 
 def _loop_subdivided(mesh: TriMesh, iterations: int = 1) -> TriMesh:
@@ -130,7 +120,7 @@ def test_a_subdivided_faust_r_pair_is_matched_on_copies_and_mapped_at_every_full
     template points, as on the native meshes (0.0128; docs/benchmarks.md)."""
     source, target, truth = _subdivided_faust_pair(10)
     options = GMDSOptions(coarse_mesh_vertices=3000, dense=True)
-    reports, corr = _run(iter_match(GMDSProblem(source, target), options))
+    reports, corr = run_steps(iter_match(GMDSProblem(source, target), options))
 
     assert "decimating" in reports[0].message
     with_samples = [r for r in reports if r.source_vertices is not None]
@@ -154,7 +144,7 @@ def test_a_map_that_turns_over_at_the_end_is_compared_with_the_other_finished_la
     source, target, truth = _subdivided_faust_pair(20)
     keep = np.sort(np.random.default_rng(0).choice(len(truth), 300, replace=False))
     truth = GroundTruth(truth.source_vertices[keep], truth.target_vertices[keep], truth.target_mirror[keep])
-    reports, corr = _run(iter_match(GMDSProblem(source, target), GMDSOptions(dense=True)))
+    reports, corr = run_steps(iter_match(GMDSProblem(source, target), GMDSOptions(dense=True)))
 
     assert any(r.message.startswith("the first map turned the surface over: finishing another layout")
                for r in reports)
