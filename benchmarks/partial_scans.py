@@ -3,12 +3,15 @@
 Usage::
 
     .venv/bin/python benchmarks/partial_scans.py [--faust 20] [--sumner] [--cuts hand,legs_knee,...]
-        [--only-gmds] [--option NAME=VALUE ...] [--out docs/partial_scans_benchmark.md]
+        [--only-gmds] [--cut-target] [--option NAME=VALUE ...] [--out docs/partial_scans_benchmark.md]
 
 Every source of the pairs (faust_r/pairs.txt, spread evenly; with ``--sumner`` also the cat and
 horse reference onto each pose) is cut, then matched onto its whole target by both methods
-(benchmarks/faust_r.py's ``run_gmds`` and ``run_zoomout``); the errors are scored at the true
-pairs whose source vertex is left, as in docs/faust_r_benchmark.md.
+(``gmds_core.match`` with the map of every vertex, and benchmarks/faust_r.py's ``run_zoomout``);
+the errors are scored at the true pairs whose source vertex is left, as in
+docs/faust_r_benchmark.md. With ``--cut-target`` the roles turn: the pair's whole target scan is
+matched onto the pair's source scan cut, the errors are scored at the true pairs whose target
+vertex is left, and the table says which share of the others GMDS reports unmatched.
 
 The cuts are geodesic balls of the source, sized in units of its length L (the geodesic
 distance between the two farthest of its extremities):
@@ -36,13 +39,13 @@ import shlex
 import sys
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from gmds_core import GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, read_mesh
+from gmds_core import GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, match, read_mesh
 from gmds_core.atomic import replace_file
 from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.io.ground_truth import GroundTruth
@@ -59,7 +62,6 @@ from faust_r import (  # noqa: E402
     faust_pairs,
     first_line,
     parse_options,
-    run_gmds,
     run_zoomout,
 )
 
@@ -137,17 +139,58 @@ def centres_of(cut: CutPair, source: TriMesh, landmarks: dict[str, np.ndarray]) 
     return np.array([torso]) if kind == "torso" else ends[:1]
 
 
-def run(cut: CutPair, options: GMDSOptions, peer: bool, landmarks) -> tuple[float, dict[str, Outcome]]:
-    """Cut the source, run both methods, score them; the removed share of the source's area and the outcomes."""
-    source, target = _read(cut.pair.source), _read(cut.pair.target)
-    truth = cut.pair.read_truth(source, target)
+def cut_target_truth(truth: GroundTruth, kept: np.ndarray, n_target: int) -> GroundTruth:
+    """The true pairs whose target vertex is left, on the cut target's vertex ids (a mirror image
+    that was cut away is replaced by the true image)."""
+    new_id = np.full(n_target, -1)
+    new_id[kept] = np.arange(len(kept))
+    left = new_id[truth.target_vertices] >= 0
+    target = new_id[truth.target_vertices[left]]
+    mirror = None
+    if truth.target_mirror is not None:
+        mirror = new_id[truth.target_mirror[left]]
+        mirror = np.where(mirror >= 0, mirror, target)
+    return GroundTruth(truth.source_vertices[left], target, mirror, f"{truth.description} (cut target)")
+
+
+def run(cut: CutPair, options: GMDSOptions, peer: bool, landmarks, cut_target: bool = False
+        ) -> tuple[float, dict[str, Outcome], str]:
+    """Cut the pair's source scan, run both methods, score them.
+
+    With ``cut_target`` the cut scan is the target and the pair's whole target scan the source.
+
+    Returns
+    -------
+    removed : float
+        The removed share of the cut scan's area.
+    outcomes : dict of Outcome
+    flagged : str
+        With ``cut_target``: the shares of the true pairs whose image was cut away, and of the
+        others, that GMDS reports unmatched ("" otherwise).
+    """
+    scan, whole = _read(cut.pair.source), _read(cut.pair.target)
     fraction = (HUMAN_CUTS if cut.pair.truth == "vts" else ANIMAL_CUTS)[cut.cut][1]
-    cropped, kept = cut_source(source, centres_of(cut, source, landmarks), fraction)
-    truth = cut_truth(truth, kept, source.n_vertices)
-    removed = 1.0 - cropped.area / source.area
-    runners = {"GMDS": lambda: run_gmds(cropped, target, options)}
+    cropped, kept = cut_source(scan, centres_of(cut, scan, landmarks), fraction)
+    removed = 1.0 - cropped.area / scan.area
+    if cut_target:
+        turned = replace(cut.pair, source=cut.pair.target, target=cut.pair.source)
+        full_truth = turned.read_truth(whole, scan)
+        truth = cut_target_truth(full_truth, kept, scan.n_vertices)
+        source, target = whole, cropped
+    else:
+        truth = cut_truth(cut.pair.read_truth(scan, whole), kept, scan.n_vertices)
+        source, target = cropped, whole
+    kept_by_gmds = {}
+
+    def gmds():  # run_gmds, keeping the unmatched vertices
+        start = time.perf_counter()
+        corr = match(source, target, options, dense=True)
+        kept_by_gmds["unmatched"] = corr.unmatched
+        return corr.dense, time.perf_counter() - start
+
+    runners = {"GMDS": gmds}
     if peer:
-        runners["ZoomOut"] = lambda: run_zoomout(cropped, target)
+        runners["ZoomOut"] = lambda: run_zoomout(source, target)
     outcomes, maps = {}, {}
     for method, runner in runners.items():
         start = time.perf_counter()
@@ -161,16 +204,22 @@ def run(cut: CutPair, options: GMDSOptions, peer: bool, landmarks) -> tuple[floa
     for method, dense in maps.items():
         outcomes[method] = Outcome(evaluate_truth(oracle, truth, SurfacePoints(dense.faces, dense.bary)),
                                    outcomes[method].seconds)
-    return removed, outcomes
+    flagged = ""
+    if cut_target and kept_by_gmds.get("unmatched") is not None:
+        unmatched = kept_by_gmds["unmatched"]
+        gone = ~np.isin(full_truth.target_vertices, kept)
+        flagged = (f"{np.mean(unmatched[full_truth.source_vertices[gone]]):.2f} / "
+                   f"{np.mean(unmatched[truth.source_vertices]):.3f}")
+    return removed, outcomes, flagged
 
 
 def summary(rows, methods: list[str]) -> list[str]:
     """Per cut and method: mean direct, mean symmetric, worst symmetric, mirrors, wrong, failed."""
     lines = [f"| cut | method | matches | failed | mean direct | mean symmetric | worst symmetric | mirrored | "
              f"symmetric > {WRONG} |", "|---|---|---|---|---|---|---|---|---|"]
-    for name in dict.fromkeys(c.cut for c, _, _ in rows):
+    for name in dict.fromkeys(row[0].cut for row in rows):
         for method in methods:
-            done = [o[method] for c, _, o in rows if c.cut == name]
+            done = [row[2][method] for row in rows if row[0].cut == name]
             ok = [o.report for o in done if o.report is not None]
             if not ok:
                 lines.append(f"| {name} | {method} | {len(done)} | {len(done)} | | | | | |")
@@ -182,16 +231,25 @@ def summary(rows, methods: list[str]) -> list[str]:
     return lines
 
 
-def write_table(rows, methods: list[str], out: Path, command: str) -> None:
+def write_table(rows, methods: list[str], out: Path, command: str, cut_target: bool = False) -> None:
     """The Markdown report, written atomically."""
     head = " | ".join(f"{m} {c}" for m in methods for c in ("direct", "symmetric", "mirrored", "s"))
-    lines = ["# Partial sources onto whole targets: GMDS against WKS + ZoomOut (pyFM)", "",
-             f"Command: `{command}`", "",
-             "Each source cut (benchmarks/partial_scans.py's docstring), matched onto the whole target; errors at "
-             "the true pairs whose source vertex is left, over the square root of the target's area.", "",
-             f"| set | source | target | cut | area removed | {head} |", "|---|---|---|---|---|" + "---|" * (4 * len(methods))]
-    for cut, removed, outcomes in rows:
-        values = [c for m in methods for c in cells(outcomes.get(m))]
+    if cut_target:
+        title = "# Whole sources onto targets with parts missing: GMDS against WKS + ZoomOut (pyFM)"
+        what = ("The pair's target scan whole, matched onto the pair's source scan cut (benchmarks/partial_scans.py's "
+                "docstring); errors at the true pairs whose target vertex is left, over the square root of the cut "
+                "scan's area. *Flagged*: the share of the true pairs whose image was cut away that GMDS reports "
+                "unmatched, and of the others.")
+        head += " | GMDS flagged (cut away / kept)"
+    else:
+        title = "# Partial sources onto whole targets: GMDS against WKS + ZoomOut (pyFM)"
+        what = ("Each source cut (benchmarks/partial_scans.py's docstring), matched onto the whole target; errors at "
+                "the true pairs whose source vertex is left, over the square root of the target's area.")
+    columns = 4 * len(methods) + cut_target
+    lines = [title, "", f"Command: `{command}`", "", what, "",
+             f"| set | cut scan | whole scan | cut | area removed | {head} |", "|---|---|---|---|---|" + "---|" * columns]
+    for cut, removed, outcomes, flagged in rows:
+        values = [c for m in methods for c in cells(outcomes.get(m))] + ([flagged] if cut_target else [])
         lines.append(f"| {cut.pair.label} | {cut.pair.source.stem} | {cut.pair.target.stem} | {cut.cut} | "
                      f"{100 * removed:.0f} % | " + " | ".join(values) + " |")
     lines += ["", "## Summary", ""] + summary(rows, methods)
@@ -206,6 +264,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cuts", help=f"comma-separated cuts (default all): {', '.join(HUMAN_CUTS)}; "
                                        f"the animals: {', '.join(ANIMAL_CUTS)}")
     parser.add_argument("--only-gmds", action="store_true", help="run GMDS alone (no pyFM)")
+    parser.add_argument("--cut-target", action="store_true",
+                        help="cut the target instead: the whole scan is matched onto the cut one")
     parser.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
                         help="override a GMDSOptions field")
     parser.add_argument("--out", default="docs/partial_scans_benchmark.md")
@@ -227,12 +287,12 @@ def main(argv: list[str] | None = None) -> int:
     command = shlex.join(getattr(sys, "orig_argv", sys.argv))
     rows = []
     for cut in cuts:
-        removed, outcomes = run(cut, options, not args.only_gmds, landmarks)
-        rows.append((cut, removed, outcomes))
+        removed, outcomes, flagged = run(cut, options, not args.only_gmds, landmarks, args.cut_target)
+        rows.append((cut, removed, outcomes, flagged))
         text = "  ".join(f"{m} {' / '.join(cells(outcomes[m])[:2])} {cells(outcomes[m])[3]} s" for m in methods)
         print(f"{cut.pair.label:18s} {cut.pair.source.stem:15s} -> {cut.pair.target.stem:14s} {cut.cut:10s} "
-              f"{100 * removed:3.0f} %  {text}", flush=True)
-        write_table(rows, methods, Path(args.out), command)
+              f"{100 * removed:3.0f} %  {text}" + (f"  flagged {flagged}" if flagged else ""), flush=True)
+        write_table(rows, methods, Path(args.out), command, args.cut_target)
     print(f"written to {args.out}", flush=True)
     return 0
 
