@@ -3,7 +3,8 @@
 A correspondence goes out as the core's ``.npz`` (samples, levels and, when the viewer has it,
 the map of every source vertex), as CSV (one row per sample, or one per source vertex), or as a
 vertex map (``.map``: line i is the target vertex nearest the image of source vertex i, 0-based,
-the format ``gmds evaluate --gt`` and Ground Truth from File read).
+the format ``gmds evaluate --gt`` and Ground Truth from File read). Source vertices with no image
+on a target with parts missing are -1 in the vertex map and ``has_image`` 0 in the CSV.
 """
 
 from __future__ import annotations
@@ -29,20 +30,23 @@ EXPORT_FORMATS = {
 }
 
 
-def _csv_rows(vertices, source: TriMesh, target: TriMesh, points: SurfacePoints) -> list[str]:
-    """``source_vertex, source xyz, target_face, b0-b2, target xyz, target_nearest_vertex`` rows."""
+def _csv_rows(vertices, source: TriMesh, target: TriMesh, points: SurfacePoints,
+              unmatched: np.ndarray | None = None) -> list[str]:
+    """``source_vertex, source xyz, target_face, b0-b2, target xyz, target_nearest_vertex`` rows,
+    and ``has_image`` (1 or 0) when some vertices have no image (``unmatched``, one flag a row)."""
     src = source.vertices[vertices]
     tgt = points.to_cartesian(target)
     nearest = points.nearest_vertices(target)
     lines = [
         "source_vertex,source_x,source_y,source_z,target_face,b0,b1,b2,"
-        "target_x,target_y,target_z,target_nearest_vertex"
+        "target_x,target_y,target_z,target_nearest_vertex" + (",has_image" if unmatched is not None else "")
     ]
     for i, v in enumerate(vertices):
         b = points.bary[i]
         lines.append(
             f"{v},{src[i, 0]:.9g},{src[i, 1]:.9g},{src[i, 2]:.9g},{points.faces[i]},"
             f"{b[0]:.9g},{b[1]:.9g},{b[2]:.9g},{tgt[i, 0]:.9g},{tgt[i, 1]:.9g},{tgt[i, 2]:.9g},{nearest[i]}"
+            + ("" if unmatched is None else f",{0 if unmatched[i] else 1}")
         )
     return lines
 
@@ -57,14 +61,21 @@ def write_csv(path: str | os.PathLike, corr: Correspondence, source: TriMesh, ta
     _write_lines(path, _csv_rows(corr.source_vertices, source, target, corr.target_points))
 
 
-def write_dense_csv(path: str | os.PathLike, dense: SurfacePoints, source: TriMesh, target: TriMesh) -> None:
-    """One row per source vertex, in vertex order, with the columns of :func:`write_csv`."""
-    _write_lines(path, _csv_rows(np.arange(source.n_vertices), source, target, dense))
+def write_dense_csv(path: str | os.PathLike, dense: SurfacePoints, source: TriMesh, target: TriMesh,
+                    unmatched: np.ndarray | None = None) -> None:
+    """One row per source vertex, in vertex order, with the columns of :func:`write_csv` (and
+    ``has_image`` 0 for the ``unmatched`` vertices, (M_s,) bool, when given)."""
+    _write_lines(path, _csv_rows(np.arange(source.n_vertices), source, target, dense, unmatched))
 
 
-def write_vertex_map(path: str | os.PathLike, dense: SurfacePoints, target: TriMesh) -> None:
-    """Line i: the target vertex nearest the image of source vertex i (0-based)."""
-    _write_lines(path, [str(v) for v in dense.nearest_vertices(target)])
+def write_vertex_map(path: str | os.PathLike, dense: SurfacePoints, target: TriMesh,
+                     unmatched: np.ndarray | None = None) -> None:
+    """Line i: the target vertex nearest the image of source vertex i (0-based), -1 for the
+    ``unmatched`` vertices ((M_s,) bool, when given: no image on the target)."""
+    ids = dense.nearest_vertices(target)
+    if unmatched is not None:
+        ids = np.where(unmatched, -1, ids)
+    _write_lines(path, [str(v) for v in ids])
 
 
 def write_correspondence(
@@ -97,9 +108,9 @@ def write_correspondence(
     if kind == "csv":
         write_csv(path, corr, source, target)
     elif kind == "dense-csv":
-        write_dense_csv(path, dense, source, target)
+        write_dense_csv(path, dense, source, target, corr.unmatched)
     elif kind == "map":
-        write_vertex_map(path, dense, target)
+        write_vertex_map(path, dense, target, corr.unmatched)
     else:
         (corr if corr.dense is not None or dense is None else replace(corr, dense=dense)).save(path)
 

@@ -124,7 +124,8 @@ def _count(n: int) -> str:
     return f"{n:,}"
 
 
-def _read_ids(path: str | os.PathLike, what: str, n_vertices: int, mesh: TriMesh, one_based: bool) -> IndexArray:
+def _read_ids(path: str | os.PathLike, what: str, n_vertices: int, mesh: TriMesh, one_based: bool,
+              missing: bool = False) -> IndexArray:
     """Vertex ids one a line, checked; returned 0-based.
 
     Parameters
@@ -138,6 +139,8 @@ def _read_ids(path: str | os.PathLike, what: str, n_vertices: int, mesh: TriMesh
         That mesh (its name goes into the messages).
     one_based : bool
         Ids start at 1 in the file.
+    missing : bool
+        A line of -1 (in either numbering) says the vertex has no image; it is returned as -1.
 
     Returns
     -------
@@ -166,13 +169,14 @@ def _read_ids(path: str | os.PathLike, what: str, n_vertices: int, mesh: TriMesh
             shown = line.strip()[:30] or "an empty line"
             raise GMDSError(f"{p}: line {i + 1} ({shown!r}) is not a vertex id; a {what} file holds "
                             f"{base} vertex ids (whole numbers), one a line") from None
+    none = (ids == -1) if missing else np.zeros(len(ids), dtype=bool)
     if one_based:
         zero = np.flatnonzero(ids == 0)
         if len(zero):
             raise GMDSError(f"{p}: line {zero[0] + 1} holds vertex id 0, but the {what} file is read as 1-based "
                             "(ids 1..n); if it is 0-based, do not read it as 1-based")
-        ids -= 1
-    bad = np.flatnonzero((ids < 0) | (ids >= n_vertices))
+        ids[~none] -= 1
+    bad = np.flatnonzero(((ids < 0) | (ids >= n_vertices)) & ~none)
     if len(bad):
         i = int(bad[0])
         shown = int(ids[i]) + (1 if one_based else 0)
@@ -225,15 +229,19 @@ def read_vertex_map(path: str | os.PathLike, source: TriMesh, target: TriMesh,
     Returns
     -------
     GroundTruth
-        Covering every source vertex.
+        Covering every source vertex but those of a line -1 (no image: the target has parts
+        missing there, as the viewer's ``.map`` export writes them).
     """
     p = Path(path)
-    ids = _read_ids(p, "ground-truth", target.n_vertices, target, one_based)
+    ids = _read_ids(p, "ground-truth", target.n_vertices, target, one_based, missing=True)
     if len(ids) != source.n_vertices:
         raise GMDSError(f"{p}: {_count(len(ids))} lines but {source.name} has {_count(source.n_vertices)} vertices; "
                         "a vertex map has one line per source vertex (its target vertex)")
+    known = np.flatnonzero(ids >= 0)
+    if not len(known):
+        raise GMDSError(f"{p}: every line is -1 (no image): the file holds no true pair")
     label = f"{p.name} (1-based)" if one_based else p.name
-    return GroundTruth(np.arange(source.n_vertices), ids, None, label)
+    return GroundTruth(known, ids[known], None, label)
 
 
 def read_template_truth(source_vts: str | os.PathLike, target_vts: str | os.PathLike, source: TriMesh,

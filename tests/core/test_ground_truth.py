@@ -70,6 +70,17 @@ def test_vertex_maps_zero_and_one_based(pair, tmp_path):
     assert read_ground_truth("identity", a, a).description == "identity"
 
 
+def test_a_vertex_map_says_minus_one_for_a_vertex_without_an_image(pair, tmp_path):
+    """As the viewer exports a match onto a target with parts missing: those lines are left out."""
+    a, _, c = pair
+    ids = (np.arange(12) * 5) % 16
+    ids[[2, 7]] = -1
+    for one_based, written in ((False, ids), (True, np.where(ids >= 0, ids + 1, -1))):
+        truth = read_vertex_map(write(tmp_path / f"a2c{one_based}.map", written), a, c, one_based=one_based)
+        np.testing.assert_array_equal(truth.source_vertices, np.delete(np.arange(12), [2, 7]))
+        np.testing.assert_array_equal(truth.target_vertices, np.delete(ids, [2, 7]))
+
+
 def test_template_points_with_mirror_and_symmetry_maps(pair, tmp_path):
     a, _, c = pair
     s = write(tmp_path / "a.vts", [1, 5, 5, 12])  # two template points may share a vertex
@@ -96,8 +107,10 @@ def bad_cases():
         "blank line inside": ("blank.map", "1\n\n2\n", "map", f"line 2 ('an empty line') is not a vertex id; a {a_map}"),
         "out of range": ("range.map", "0\n" * 11 + "16\n", "map",
                          "line 12: vertex id 16 is out of range (c.off has 16 vertices, 0-based ids 0..15)"),
-        "negative": ("neg.map", "-1\n" + "0\n" * 11, "map",
-                     "line 1: vertex id -1 is out of range (c.off has 16 vertices, 0-based ids 0..15)"),
+        "negative": ("neg.map", "-2\n" + "0\n" * 11, "map",
+                     "line 1: vertex id -2 is out of range (c.off has 16 vertices, 0-based ids 0..15)"),
+        "no image at all": ("none.map", "-1\n" * 12, "map",
+                            "every line is -1 (no image): the file holds no true pair"),
         "wrong line count": ("short.map", "0\n" * 11, "map",
                              "11 lines but a.off has 12 vertices; a vertex map has one line per source vertex "
                              "(its target vertex)"),

@@ -171,3 +171,25 @@ def test_faces_drawn_without_the_image_sample_a_white_band():
     assert without_image(painted, np.zeros(grid.n_faces, dtype=bool)) is painted
     tiled = Painted(replace(mesh, uv=uv * 2), image, painted.colours)
     assert without_image(tiled, blank) is tiled
+
+
+def test_exports_mark_the_source_vertices_without_an_image(tmp_path):
+    """A vertex map writes -1 for them (and reads back without them), the per-vertex CSV has_image 0."""
+    from app.files.exporting import write_correspondence
+    from gmds_core.io.ground_truth import read_vertex_map
+
+    mesh = plane_grid(4, 4)
+    dense = SurfacePoints.from_vertices(mesh, np.arange(16))
+    unmatched = np.arange(16) >= 12
+    corr = Correspondence(np.arange(3), dense.subset(np.arange(3)), 0.0, 0.0, np.ones((3, 3)), dense=dense,
+                          unmatched=unmatched)
+    write_correspondence(tmp_path / "m.map", corr, mesh, mesh)
+    assert (tmp_path / "m.map").read_text().split() == [str(i) for i in range(12)] + ["-1"] * 4
+    truth = read_vertex_map(tmp_path / "m.map", mesh, mesh)
+    np.testing.assert_array_equal(truth.source_vertices, np.arange(12))
+    write_correspondence(tmp_path / "m.csv", corr, mesh, mesh, kind="dense-csv")
+    rows = [row.split(",") for row in (tmp_path / "m.csv").read_text().splitlines()]
+    assert rows[0][-1] == "has_image"
+    assert [row[-1] for row in rows[1:]] == ["1"] * 12 + ["0"] * 4
+    write_correspondence(tmp_path / "whole.csv", replace(corr, unmatched=None), mesh, mesh, kind="dense-csv")
+    assert (tmp_path / "whole.csv").read_text().splitlines()[0].endswith("target_nearest_vertex")
