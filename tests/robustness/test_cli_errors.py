@@ -15,7 +15,7 @@ def files(tmp_path_factory, figures):
     write_mesh(figures[0], folder / "a.off")
     write_mesh(figures[1], folder / "b.off")
     (folder / "garbage.txt").write_text("garbage\n")
-    (folder / "negative.txt").write_text("\n".join(str(-i) for i in range(346)))
+    (folder / "negative.txt").write_text("\n".join(str(-i) for i in range(346)))  # -1 says "no image": -2 is refused
     (folder / "empty.txt").write_text("")
     (folder / "most.txt").write_text("\n".join(str(i) for i in range(346) if i not in (0, 100, 200)))
     (folder / "folder").mkdir()
@@ -77,7 +77,7 @@ def test_ground_truth_files_are_checked(files, capsys, monkeypatch, figures):
     monkeypatch.chdir(files)
     assert main(MATCH + ["--iterations", "5"]) == 0
     capsys.readouterr()
-    for gt, message in [("garbage.txt", "whole numbers"), ("negative.txt", "vertex id -1 is out of range")]:
+    for gt, message in [("garbage.txt", "whole numbers"), ("negative.txt", "vertex id -2 is out of range")]:
         assert main(["evaluate", "r.npz", "a.off", "b.off", "--gt", gt]) == 2
         assert message in capsys.readouterr().err
     assert main(["evaluate", "r.npz", "a.off", "b.off", "--symmetry", "garbage.txt"]) == 2
