@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from gmds_core import GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, match, read_mesh
+from gmds_core import Correspondence, GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, match, read_mesh
 from gmds_core.atomic import replace_file
 from gmds_core.io.ground_truth import (
     GroundTruth,
@@ -151,11 +151,17 @@ def first_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
 
 
-def run_gmds(source: TriMesh, target: TriMesh, options: GMDSOptions) -> tuple[SurfacePoints, float]:
-    """Our automatic match; the dense map and the wall time."""
+def timed_match(source: TriMesh, target: TriMesh, options: GMDSOptions) -> tuple[Correspondence, float]:
+    """Our automatic match with the map of every vertex; the correspondence and the wall time."""
     start = time.perf_counter()
     corr = match(source, target, options, dense=True)
-    return corr.dense, time.perf_counter() - start
+    return corr, time.perf_counter() - start
+
+
+def run_gmds(source: TriMesh, target: TriMesh, options: GMDSOptions) -> tuple[SurfacePoints, float]:
+    """Our automatic match; the dense map and the wall time."""
+    corr, seconds = timed_match(source, target, options)
+    return corr.dense, seconds
 
 
 def run_zoomout(source: TriMesh, target: TriMesh) -> tuple[SurfacePoints, float]:

@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from gmds_core import GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, match, read_mesh
+from gmds_core import GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, read_mesh
 from gmds_core.atomic import replace_file
 from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.io.ground_truth import GroundTruth
@@ -63,6 +63,7 @@ from faust_r import (  # noqa: E402
     first_line,
     parse_options,
     run_zoomout,
+    timed_match,
 )
 
 HUMAN_CUTS = {"hand": ("hand", 0.15), "arm": ("hand", 0.3), "legs_knee": ("feet", 0.28),
@@ -183,10 +184,9 @@ def run(cut: CutPair, options: GMDSOptions, peer: bool, landmarks, cut_target: b
     kept_by_gmds = {}
 
     def gmds():  # run_gmds, keeping the unmatched vertices
-        start = time.perf_counter()
-        corr = match(source, target, options, dense=True)
+        corr, seconds = timed_match(source, target, options)
         kept_by_gmds["unmatched"] = corr.unmatched
-        return corr.dense, time.perf_counter() - start
+        return corr.dense, seconds
 
     runners = {"GMDS": gmds}
     if peer:

@@ -10,7 +10,6 @@ and Texture Manipulation" (IEEE TVCG 2007), Sections 2-4 (correspondence) and 5-
 from .calculus.blending import Blend, blend_pair, insert_frames
 from .calculus.ensemble import Ensemble, ShapeBasis, build_ensemble, corresponding_positions
 from .calculus.generated_textures import checkerboard, coordinate_colors, numbered_grid, projection_uv
-from .map_inversion import invert_dense_map
 from .calculus.rigid_alignment import RigidTransform, fit_rigid
 from .calculus.texture_transfer import carry_uv, carry_values, transfer_colors, transfer_texture, transfer_uv
 from .errors import GMDSError, MeshError
@@ -19,6 +18,7 @@ from .geodesics.sampling import farthest_point_sampling
 from .io.mesh_io import read_mesh, write_mesh
 from .io.obj_export import write_textured_obj
 from .io.texture_images import read_texture, resample_texture, sample_texture, write_texture
+from .map_inversion import invert_dense_map
 from .mesh import TriMesh
 from .sequence.local import (
     PaintedFrame,

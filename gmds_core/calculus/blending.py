@@ -15,11 +15,11 @@ import numpy as np
 
 from ..errors import GMDSError
 from ..io.texture_images import read_texture, resample_texture
+from ..map_inversion import check_dense_map
 from ..mesh import TriMesh
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray
 from .rigid_alignment import RigidTransform, fit_rigid
-from ..map_inversion import check_dense_map
 from .texture_transfer import transfer_colors, transfer_texture
 
 __all__ = ["Blend", "blend_pair", "insert_frames", "lerp"]

@@ -16,11 +16,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import GMDSError
+from ..map_inversion import check_dense_map
 from ..mesh import TriMesh
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray
 from .rigid_alignment import fit_rigid
-from ..map_inversion import check_dense_map
 
 __all__ = ["Ensemble", "ShapeBasis", "build_ensemble", "corresponding_positions"]
 

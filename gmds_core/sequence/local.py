@@ -20,12 +20,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..map_inversion import invert_dense_map
 from ..calculus.texture_transfer import transfer_colors, transfer_texture
 from ..errors import GMDSError
 from ..generators import drain, relay
 from ..geodesics.oracle import GeodesicOracle
 from ..io.mesh_io import READ_FORMATS, read_mesh
+from ..map_inversion import invert_dense_map
 from ..mesh import TriMesh
 from ..solver.correspondence import Correspondence
 from ..solver.gmds import GMDSOptions, GMDSProblem, IterationReport, iter_match

@@ -318,8 +318,9 @@ def _solve(problem, options, source_oracle, target_oracle):
 RIVAL_MARGIN = 0.25
 #: layouts apart: their images of the probed samples a mean of this share of sqrt(area) apart
 LAYOUT_APART = 0.1
-#: a finished layout within this ratio of the kept one's score makes the match doubtful (faust_r without a hand: wrong 040 -> 047 1.05; right 006 -> 032
-#: 1.07; right 002 -> 007, 020 -> 024, 062 -> 066 1.8-2.8)
+#: a finished layout within this ratio of the kept one's score makes the match doubtful (faust_r
+#: without a hand: wrong 040 -> 047 1.05; right 006 -> 032 1.07; right 002 -> 007, 020 -> 024,
+#: 062 -> 066 1.8-2.8)
 NEAR_TIE = 1.1
 
 
