@@ -289,6 +289,19 @@ class TriMesh:
         return int(loop.max()) + 1 if len(loop) else 0
 
     @cached_property
+    def boundary_loop_lengths(self) -> FloatArray:
+        """(n_boundary_loops,) float: length of each chain of boundary edges (labels of
+        :attr:`boundary_loops`)."""
+        verts, loop = self.boundary_loops
+        if len(verts) == 0:
+            return np.empty(0)
+        edges, counts = self.edge_face_counts
+        rim = edges[counts == 1]
+        lengths = np.linalg.norm(self.vertices[rim[:, 0]] - self.vertices[rim[:, 1]], axis=1)
+        return np.bincount(loop[np.searchsorted(verts, rim[:, 0])], weights=lengths,
+                           minlength=self.n_boundary_loops)
+
+    @cached_property
     def vertex_incident_face(self) -> tuple[IndexArray, IndexArray]:
         """One face touching each vertex, and the vertex's corner in it (-1 if unreferenced).
 

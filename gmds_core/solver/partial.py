@@ -155,11 +155,7 @@ def coarse_away_from_cuts(oracle: GeodesicOracle, samples: IndexArray, coarse: i
     verts, loop = mesh.boundary_loops
     if len(verts) == 0:
         return samples
-    edges, counts = mesh.edge_face_counts
-    rim = edges[counts == 1]
-    lengths = np.linalg.norm(mesh.vertices[rim[:, 0]] - mesh.vertices[rim[:, 1]], axis=1)
-    loop_of_edge = loop[np.searchsorted(verts, rim[:, 0])]
-    diameters = np.bincount(loop_of_edge, weights=lengths) / np.pi
+    diameters = mesh.boundary_loop_lengths / np.pi
     near = np.zeros(len(samples), dtype=bool)
     for label, diameter in enumerate(diameters):
         near |= oracle.distance_to_set(verts[loop == label])[samples] < diameter

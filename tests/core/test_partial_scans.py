@@ -9,11 +9,12 @@ import pytest
 from gmds_core import GeodesicOracle, GMDSProblem, match
 from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.io.ground_truth import GroundTruth
-from gmds_core.shapes import open_cylinder
+from gmds_core.shapes import icosphere, open_cylinder
 from gmds_core.solver.evaluation import evaluate_truth
 from gmds_core.solver.gmds import candidate_symmetry
 from gmds_core.solver.initialization import distance_quantiles
 from gmds_core.solver.partial import coarse_away_from_cuts, crop
+from gmds_core.solver.problem import DEFECT_LOOP, cut_loops
 
 from ..conftest import faust_mesh, faust_template, needs_data
 
@@ -26,6 +27,30 @@ def test_a_source_is_partial_when_it_has_more_boundary_loops_than_the_target(sph
     assert not GMDSProblem(sphere, sphere).partial_source
     assert not GMDSProblem(cylinder, cylinder).partial_source  # open alike (two face scans): no parts missing
     assert not GMDSProblem(sphere, cylinder).partial_source  # the target is the partial one
+
+
+def test_the_boundary_loops_of_a_tube_are_as_long_as_its_rims(cylinder):
+    """Two rims of a 64-gon of radius 1: 128 sin(pi / 64) each."""
+    assert np.allclose(cylinder.boundary_loop_lengths, 128 * np.sin(np.pi / 64))
+    assert len(icosphere(2).boundary_loop_lengths) == 0
+
+
+def test_a_hole_of_a_few_edges_is_a_scanning_defect_not_a_part_missing():
+    """On a unit sphere of 10,242 vertices one vertex out leaves a loop of 0.057 sqrt(area), under
+    DEFECT_LOOP (0.1): the match treats both as whole, either way round. With its ring out too
+    (7 vertices, a loop of 0.115) a part is missing."""
+    sphere = icosphere(5)
+    out = np.zeros(sphere.n_vertices, dtype=bool)
+    out[0] = True
+    pitted, _ = sphere.submesh(~out)
+    assert pitted.n_boundary_loops == 1 and cut_loops(pitted) == 0
+    assert not GMDSProblem(pitted, sphere).partial_source
+    assert not GMDSProblem(sphere, pitted).partial_target
+    out |= sphere.vertex_adjacency @ out.astype(float) > 0
+    holed, _ = sphere.submesh(~out)
+    assert holed.boundary_loop_lengths[0] / np.sqrt(holed.area) > DEFECT_LOOP
+    assert GMDSProblem(holed, sphere).partial_source
+    assert GMDSProblem(sphere, holed).partial_target
 
 
 def test_the_coarse_samples_are_taken_away_from_the_cut():
