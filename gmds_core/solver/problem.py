@@ -14,9 +14,11 @@ from ..typed import BoolArray, IndexArray
 __all__ = ["DEFECT_LOOP", "GMDSProblem", "IterationReport", "cut_loops"]
 
 #: a boundary loop shorter than this times the square root of the mesh's area is a scanning
-#: defect, not a part missing: the disc it would close covers under 0.1 % of the surface
-#: (length^2 / 4 pi), and only the geodesics crossing it change, by at most its diameter
-DEFECT_LOOP = 0.1
+#: defect, not a part missing: the disc it would close covers about 0.3 % of the surface
+#: (length^2 / 4 pi), and only the geodesics crossing it change, by at most its diameter.
+#: One vertex out of a faust_r scan leaves a loop of 0.05-0.18; the holes of 2-3 % of the area
+#: that benchmarks/partial_scans.py cuts have loops of 0.57-0.71.
+DEFECT_LOOP = 0.2
 
 
 def cut_loops(mesh: TriMesh) -> int:

@@ -36,12 +36,14 @@ def test_the_boundary_loops_of_a_tube_are_as_long_as_its_rims(cylinder):
 
 
 def test_a_hole_of_a_few_edges_is_a_scanning_defect_not_a_part_missing():
-    """On a unit sphere of 10,242 vertices one vertex out leaves a loop of 0.057 sqrt(area), under
-    DEFECT_LOOP (0.1): the match treats both as whole, either way round. With its ring out too
-    (7 vertices, a loop of 0.115) a part is missing."""
+    """On a unit sphere of 10,242 vertices, a vertex and its two rings out (16 vertices) leave a
+    loop of 0.172 sqrt(area), under DEFECT_LOOP (0.2): the match treats both as whole, either way
+    round. With a third ring out too (31 vertices, a loop of 0.229) a part is missing."""
     sphere = icosphere(5)
     out = np.zeros(sphere.n_vertices, dtype=bool)
     out[0] = True
+    for _ in range(2):
+        out |= sphere.vertex_adjacency @ out.astype(float) > 0
     pitted, _ = sphere.submesh(~out)
     assert pitted.n_boundary_loops == 1 and cut_loops(pitted) == 0
     assert not GMDSProblem(pitted, sphere).partial_source
