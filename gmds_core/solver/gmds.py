@@ -177,7 +177,8 @@ def _solve(problem, options, source_oracle, target_oracle):
 
     # -- coarsest level: the best of several hypotheses (automatic ones, and one from the seeds)
     candidates = farthest_point_sampling(target_oracle, min(options.target_candidates, target.n_vertices), rng=rng)
-    levels = LevelSolver(problem, options, target_oracle, samples, d_source, weights, sizes, coarse, commute, candidates)
+    levels = LevelSolver(problem, options, target_oracle, samples, d_source, weights, sizes, coarse, commute, candidates,
+                         source_rows)
     starts = list(
         _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
                           weights[:coarse, :coarse], options, partial)

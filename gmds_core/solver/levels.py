@@ -28,7 +28,8 @@ from .objective import EmbeddingObjective
 from .optimize import minimize
 from .options import GMDSOptions
 from .problem import GMDSProblem, IterationReport
-from .region_repair import repair_regions
+from .orientation import point_orientation
+from .region_repair import repair_regions, reseat_turned_regions
 
 __all__ = ["LevelSolver"]
 
@@ -57,13 +58,17 @@ class LevelSolver:
         The commute-time embedding, when the objective uses it.
     candidates : (C,) int
         Target vertices the region repair may re-seat a coarse sample at.
+    source_rows : (N, M_s) float
+        Source geodesic distances from each sample to every source vertex (the turning sense of
+        the turned-region repair).
     """
 
     def __init__(self, problem: GMDSProblem, options: GMDSOptions, target_oracle: GeodesicOracle,
                  samples: IndexArray, d_source: FloatArray, weights: FloatArray, sizes: list[int], coarse: int,
-                 commute: tuple[FloatArray, FloatArray, FloatArray] | None, candidates: IndexArray) -> None:
+                 commute: tuple[FloatArray, FloatArray, FloatArray] | None, candidates: IndexArray,
+                 source_rows: FloatArray) -> None:
         self.problem, self.options, self.target_oracle = problem, options, target_oracle
-        self.samples, self.d_source, self.weights = samples, d_source, weights
+        self.samples, self.d_source, self.weights, self.source_rows = samples, d_source, weights, source_rows
         self.sizes, self.n_levels = sizes, len(sizes)
         self.coarse = coarse
         self.commute, self.candidates = commute, candidates
@@ -147,8 +152,9 @@ class LevelSolver:
         return LevelRecord(record.source_vertices, record.initial, points, final.value, final.distortion,
                            record.iterations)
 
-    def repair(self, level: int, record: LevelRecord, objective, geodesic) -> Reports:
-        """:func:`~gmds_core.solver.region_repair.repair_regions` on a level; the record, updated."""
+    def repair(self, level: int, record: LevelRecord, objective, geodesic, turned: bool = False) -> Reports:
+        """:func:`~gmds_core.solver.region_repair.repair_regions` on a level (with ``turned``,
+        :func:`~gmds_core.solver.region_repair.reseat_turned_regions`); the record, updated."""
         size = len(record.source_vertices)
         message = [""]
 
@@ -160,11 +166,17 @@ class LevelSolver:
             return points
 
         options = self.options
-        outcome = yield from repair_regions(
-            objective, record.final, self.d_source[:size, :size], self.pair_weights(level, size), self.coarse,
-            self.candidates, trial_run, ratio=options.repair_ratio, starts=options.repair_starts,
-            neighbours=options.neighbours, on_start=announce,
-        )
+        common = (objective, record.final, self.d_source[:size, :size], self.pair_weights(level, size), self.coarse,
+                  self.candidates, trial_run)
+        if turned:
+            samples, rows = self.samples[:size], self.source_rows[:size]
+            outcome = yield from reseat_turned_regions(
+                *common, lambda points: point_orientation(self.problem.source, samples, rows, self.target_oracle,
+                                                          points),
+                starts=options.repair_starts, neighbours=options.neighbours, on_start=announce)
+        else:
+            outcome = yield from repair_regions(*common, ratio=options.repair_ratio, starts=options.repair_starts,
+                                                neighbours=options.neighbours, on_start=announce)
         yield IterationReport("repair", level, self.n_levels, n_points=size, message=outcome.summary())
         return self.replaced(record, outcome.points, geodesic) if outcome.reseated else record
 
@@ -199,6 +211,8 @@ class LevelSolver:
             record = yield from self.repair(level, record, objective, geodesic)
         if level == self.realign_at:
             record = yield from self.realign(level, record, objective, geodesic)
+        if level == self.repair_at and self.options.prefer_orientation:
+            record = yield from self.repair(level, record, objective, geodesic, turned=True)
         return record
 
     def probe(self, start: SurfacePoints, hypothesis: tuple[int, int] = (0, 0)

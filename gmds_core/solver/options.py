@@ -93,7 +93,9 @@ class GMDSOptions:
         region's share of the stress is re-seated from ``repair_starts`` starts, and kept
         where the objective falls (:mod:`~gmds_core.solver.region_repair`); 0 turns it off. With
         seeds too: they choose the start, they do not pin the coarse points. It turns the horse heads the right way round: horse-03, 07 and 09 from 0.028,
-        0.026 and 0.031 to 0.023, 0.017 and 0.021.
+        0.026 and 0.031 to 0.023, 0.017 and 0.021. At the same level, with ``prefer_orientation``,
+        the regions whose turning sense disagrees with the rest are re-seated together
+        (:func:`~gmds_core.solver.region_repair.reseat_turned_regions`).
     repair_points, repair_starts : int
     realign_points : int
         After the first level with at least this many points (after the repair when both

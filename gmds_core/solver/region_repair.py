@@ -10,6 +10,13 @@ sample on one of the target candidates that fit its distances to the other point
 the rest of the region by eq. (6) one point after another, so each new point sees the ones
 already back. The level is optimized from every start, and the best result replaces the
 level only when its objective is lower.
+
+A region can also settle turned over while the stress stays low: on a body without its head
+the trunk came out front onto back between limbs that were right (faust_r 040 -> 047: the
+turning sense agreed at the limbs' points and disagreed at the trunk's, 0.097 error), or the
+limbs turned round a right trunk. :func:`reseat_turned_regions` puts the regions whose turning
+sense disagrees with the others' back the same way, together, and keeps the placement that
+agrees best when its objective stays near the level's.
 """
 
 from __future__ import annotations
@@ -26,7 +33,15 @@ from ..typed import FloatArray, IndexArray
 from .initialization import interpolate_points
 from .optimize import StepReport
 
-__all__ = ["RepairOutcome", "outlying_regions", "region_labels", "repair_regions"]
+__all__ = ["RepairOutcome", "outlying_regions", "region_labels", "repair_regions", "reseat_turned_regions",
+           "turned_regions"]
+
+#: a turned region's new placement is kept when it raises the level's orientation agreement by
+#: at least this much and its objective is at most TURN_SLACK times the level's (faust_r 040 ->
+#: 047 without its head: -0.43 -> +0.57 at 1.04 times the objective; the 14 whole faust_r pairs
+#: tried keep their maps)
+TURN_GAIN = 0.2
+TURN_SLACK = 1.25
 
 
 def region_labels(source_distances: FloatArray, n_regions: int) -> IndexArray:
@@ -70,6 +85,29 @@ def outlying_regions(point_terms: FloatArray, labels: IndexArray, ratio: float) 
     return regions[bad[np.argsort(-means[bad])]]
 
 
+def turned_regions(agreement: FloatArray, weight: FloatArray, labels: IndexArray) -> IndexArray:
+    """Regions whose turning sense disagrees with the map's elsewhere.
+
+    Parameters
+    ----------
+    agreement, weight : (N,) float
+        :func:`~gmds_core.solver.orientation.point_orientation` of the level's points.
+    labels : (N,) int
+        Region of each point.
+
+    Returns
+    -------
+    (k,) int
+        The regions of negative agreement when at least one other region's is positive (none
+        otherwise: a map turned over as a whole is a mirror image, not a region to re-seat).
+    """
+    regions = np.unique(labels)
+    agreements = np.array([agreement[labels == r].sum() / max(weight[labels == r].sum(), 1e-300) for r in regions])
+    if not np.any(agreements > 0):
+        return np.empty(0, dtype=np.int64)
+    return regions[agreements < 0]
+
+
 @dataclass(frozen=True)
 class RepairOutcome:
     """What :func:`repair_regions` did.
@@ -87,13 +125,14 @@ class RepairOutcome:
     points: SurfacePoints
     outlying: tuple[int, ...]
     reseated: tuple[int, ...]
+    kind: str = "outlying"
 
     def summary(self) -> str:
         """One line for a progress log; regions are named by their coarse sample, 1-based."""
         if not self.outlying:
-            return "no outlying region"
+            return f"no {self.kind} region"
         names = lambda regions: ", ".join(str(r + 1) for r in regions) or "none"
-        return f"outlying regions (coarse samples) {names(self.outlying)}; re-seated {names(self.reseated)}"
+        return f"{self.kind} regions (coarse samples) {names(self.outlying)}; re-seated {names(self.reseated)}"
 
 
 def repair_regions(
@@ -150,12 +189,8 @@ def repair_regions(
     for region in outlying:
         members = np.flatnonzero(labels == region)
         rest = np.flatnonzero(labels != region)
-        # distances of the region's coarse sample to the other points, at each candidate
-        to_rest = vertex_point_distances(oracle, points.subset(rest), candidates)  # (|rest|, C)
-        residual = to_rest - source_distances[region, rest][:, None]
-        fit = np.sum(placement_weights[region, rest][:, None] * residual**2, axis=0)
         best_value, best = current, None
-        tried = candidates[np.argsort(fit)[:starts]]
+        tried = _places(oracle, points, region, rest, source_distances, placement_weights, candidates, starts)
         for k, vertex in enumerate(tried):
             if on_start is not None:
                 on_start(region, k + 1, len(tried))
@@ -168,6 +203,75 @@ def repair_regions(
             points, current = best, best_value
             reseated.append(region)
     return RepairOutcome(points, outlying, tuple(reseated))
+
+
+def reseat_turned_regions(
+    objective,
+    points: SurfacePoints,
+    source_distances: FloatArray,
+    placement_weights: FloatArray,
+    n_regions: int,
+    candidates: IndexArray,
+    optimize: Callable[[object, SurfacePoints], Generator[StepReport, None, SurfacePoints]],
+    orientation: Callable[[SurfacePoints], tuple[FloatArray, FloatArray]],
+    *,
+    starts: int = 4,
+    neighbours: int = 10,
+    on_start: Callable[[int, int, int], None] | None = None,
+) -> Generator[StepReport, None, RepairOutcome]:
+    """Re-seat the regions turned over against the rest of a level's embedding (see the module notes).
+
+    The turned regions (:func:`turned_regions`) are taken out together and put back from a few
+    starts, the largest one's coarse sample on the candidates that fit its distances to the
+    other regions best, the rest by eq. (6) as :func:`repair_regions` does. Of the optimized
+    placements the one whose turning sense agrees best is kept, when it agrees
+    :data:`TURN_GAIN` better than the level did at at most :data:`TURN_SLACK` times its objective.
+
+    Parameters
+    ----------
+    objective, points, source_distances, placement_weights, n_regions, candidates, optimize,
+    starts, neighbours, on_start
+        As for :func:`repair_regions`.
+    orientation : callable
+        ``orientation(points)``: (agreement, weight) of each point,
+        :func:`~gmds_core.solver.orientation.point_orientation`.
+
+    Returns
+    -------
+    RepairOutcome
+        ``outlying`` lists the turned regions.
+    """
+    labels = region_labels(source_distances, n_regions)
+    agreement, weight = orientation(points)
+    turned = turned_regions(agreement, weight, labels)
+    if len(turned) == 0:
+        return RepairOutcome(points, (), (), "turned")
+    anchor = int(turned[np.argmax([np.sum(labels == r) for r in turned])])
+    inside = np.isin(labels, turned)
+    members = np.concatenate([[anchor], np.flatnonzero(inside & (np.arange(len(labels)) != anchor))])
+    rest = np.flatnonzero(~inside)
+    limit = TURN_SLACK * objective(points, gradient=False).value
+    best, best_agreement = None, agreement.sum() / max(weight.sum(), 1e-300) + TURN_GAIN
+    tried = _places(objective.oracle, points, anchor, rest, source_distances, placement_weights, candidates, starts)
+    for k, vertex in enumerate(tried):
+        if on_start is not None:
+            on_start(anchor, k + 1, len(tried))
+        start = _reseat(objective.oracle, points, members, vertex, source_distances, neighbours)
+        trial = yield from optimize(objective, start)
+        trial_agreement, trial_weight = orientation(trial)
+        score = trial_agreement.sum() / max(trial_weight.sum(), 1e-300)
+        if score >= best_agreement and objective(trial, gradient=False).value <= limit:
+            best, best_agreement = trial, score
+    names = tuple(int(r) for r in turned)
+    return RepairOutcome(points if best is None else best, names, () if best is None else names, "turned")
+
+
+def _places(oracle, points, region, rest, source_distances, placement_weights, candidates, starts) -> IndexArray:
+    """The ``starts`` candidates that fit the distances of region's coarse sample to the ``rest`` points best."""
+    to_rest = vertex_point_distances(oracle, points.subset(rest), candidates)  # (|rest|, C)
+    residual = to_rest - source_distances[region, rest][:, None]
+    fit = np.sum(placement_weights[region, rest][:, None] * residual**2, axis=0)
+    return candidates[np.argsort(fit)[:starts]]
 
 
 def _reseat(oracle, points, members, vertex, source_distances, neighbours) -> SurfacePoints:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from gmds_core import GeodesicOracle, evaluate_map, read_mesh
 from gmds_core.geodesics.sampling import farthest_point_sampling
@@ -12,7 +13,14 @@ from gmds_core.solver.embedding_stress import CombinedObjective, EmbeddingStress
 from gmds_core.solver.gmds import GMDSOptions
 from gmds_core.solver.objective import EmbeddingObjective
 from gmds_core.solver.optimize import minimize
-from gmds_core.solver.region_repair import outlying_regions, region_labels, repair_regions
+from gmds_core.solver.orientation import point_orientation
+from gmds_core.solver.region_repair import (
+    outlying_regions,
+    region_labels,
+    repair_regions,
+    reseat_turned_regions,
+    turned_regions,
+)
 from gmds_core.spectral.laplacian import commute_time_embedding
 from gmds_core.surface_points import SurfacePoints
 
@@ -107,6 +115,55 @@ def test_a_region_put_on_the_wrong_limb_is_reseated(figure):
     kept = _run(repair_regions(objective, optimized, d, np.ones_like(d), 8, candidates, _optimizer)).points
     assert objective(kept, gradient=False).value <= objective(optimized, gradient=False).value
     assert evaluate_map(oracle, kept, samples).mean < 0.02
+
+
+def test_turned_regions_are_those_against_the_rest():
+    labels = np.array([0, 0, 1, 1, 2, 2])
+    weight = np.ones(6)
+    assert turned_regions(np.array([1.0, 0.5, -1.0, 0.2, 0.9, 1.0]), weight, labels).tolist() == [1]  # -0.4
+    assert turned_regions(np.array([1.0, 0.5, 0.1, 0.2, 0.9, 1.0]), weight, labels).size == 0
+    # turned over as a whole: a mirror image, no region to re-seat
+    assert turned_regions(-np.ones(6), weight, labels).size == 0
+    # the agreement of a region is weighted: one point of weight 3 at -1 outweighs one at +1
+    assert turned_regions(np.array([1.0, 1.0, -3.0, 1.0, 1.0, 1.0]), np.array([1, 1, 3, 1, 1, 1.0]),
+                          labels).tolist() == [1]
+
+
+def test_a_trunk_turned_front_onto_back_is_put_back():
+    """The figure onto itself with the samples of its trunk region on their front-back mirror images
+    (z -> -z): optimized, the trunk stays turned (agreement 0.32, error 0.034); re-seated, the
+    map is the identity again (agreement 0.81, error 1e-6, as from the truth)."""
+    figure = humanoid(0.0, resolution=2)
+    oracle = GeodesicOracle(figure, "fmm")
+    samples = farthest_point_sampling(oracle, 60, rng=np.random.default_rng(0))
+    d, rows = oracle.pairwise(samples), oracle.rows(samples)
+    labels = region_labels(d, 8)
+    trunk = int(np.argmin(np.linalg.norm(figure.vertices[samples[:8]] - figure.vertices.mean(axis=0), axis=1)))
+    mirror = cKDTree(figure.vertices).query(figure.vertices * np.array([1.0, 1.0, -1.0]))[1]
+    turned = samples.copy()
+    turned[labels == trunk] = mirror[samples[labels == trunk]]
+    objective = EmbeddingObjective(oracle, d)
+    broken = _run(_optimizer(objective, SurfacePoints.from_vertices(figure, turned).off_corners()))
+
+    def orientation(points):
+        return point_orientation(figure, samples, rows, oracle, points)
+
+    agreement, weight = orientation(broken)
+    assert agreement.sum() / weight.sum() < 0.4
+    assert turned_regions(agreement, weight, labels).tolist() == [trunk]
+    assert evaluate_map(oracle, broken, samples).mean > 0.02
+    candidates = farthest_point_sampling(oracle, 64, rng=np.random.default_rng(1))
+    outcome = _run(reseat_turned_regions(objective, broken, d, np.ones_like(d), 8, candidates, _optimizer,
+                                         orientation))
+    assert outcome.outlying == outcome.reseated == (trunk,)
+    assert evaluate_map(oracle, outcome.points, samples).mean < 1e-3
+    agreement, weight = orientation(outcome.points)
+    assert agreement.sum() / weight.sum() > 0.75
+    assert outcome.summary() == f"turned regions (coarse samples) {trunk + 1}; re-seated {trunk + 1}"
+    # from the truth nothing is turned and nothing moves
+    kept = _run(reseat_turned_regions(objective, SurfacePoints.from_vertices(figure, samples), d, np.ones_like(d), 8,
+                                      candidates, _optimizer, orientation))
+    assert kept.outlying == () and kept.summary() == "no turned region"
 
 
 def _run(steps):
