@@ -26,7 +26,7 @@ from ..map_inversion import invert_with_gaps
 from ..surface_points import SurfacePoints
 from .correspondence import Correspondence
 from .options import GMDSOptions
-from .problem import GMDSProblem, IterationReport, cut_loops
+from .problem import GMDSProblem, IterationReport
 
 __all__ = ["UNMATCHED_EDGES", "iter_onto_partial_target", "swapped"]
 
@@ -72,8 +72,8 @@ def iter_onto_partial_target(
     """
     source, target = problem.source, problem.target
     yield IterationReport("geodesics", message=(
-        f"{target.name} has parts missing ({cut_loops(target)} boundary loops, {source.name} "
-        f"{cut_loops(source)}): matching it into {source.name}, then turning the map round"))
+        f"{target.name} has parts missing ({target.n_boundary_loops} boundary loops, {source.name} "
+        f"{source.n_boundary_loops}): matching it into {source.name}, then turning the map round"))
     inner = yield from relay(solve(swapped(problem), replace(options, dense=True)), _without_points)
     dense, gaps = invert_with_gaps(target, source, inner.dense)
     unmatched = gaps > UNMATCHED_EDGES * max(source.mean_edge_length, target.mean_edge_length)

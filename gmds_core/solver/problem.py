@@ -11,19 +11,7 @@ from ..mesh import TriMesh
 from ..surface_points import SurfacePoints
 from ..typed import BoolArray, IndexArray
 
-__all__ = ["DEFECT_LOOP", "GMDSProblem", "IterationReport", "cut_loops"]
-
-#: a boundary loop shorter than this times the square root of the mesh's area is a scanning
-#: defect, not a part missing: the disc it would close covers about 0.3 % of the surface
-#: (length^2 / 4 pi), and only the geodesics crossing it change, by at most its diameter.
-#: One vertex out of a faust_r scan leaves a loop of 0.05-0.18; the holes of 2-3 % of the area
-#: that benchmarks/partial_scans.py cuts have loops of 0.57-0.71.
-DEFECT_LOOP = 0.2
-
-
-def cut_loops(mesh: TriMesh) -> int:
-    """Number of boundary loops of ``mesh`` long enough to say a part is missing (see :data:`DEFECT_LOOP`)."""
-    return int(np.count_nonzero(mesh.boundary_loop_lengths >= DEFECT_LOOP * np.sqrt(mesh.area)))
+__all__ = ["GMDSProblem", "IterationReport"]
 
 
 def _vertex_ids(values, what: str) -> IndexArray:
@@ -62,14 +50,13 @@ class GMDSProblem:
     @property
     def partial_source(self) -> bool:
         """Whether the source has parts missing: more boundary loops than the target (a scan
-        with a hand out of view, legs cut by the frame, a hole), scanning defects of a few edges
-        not counted (:func:`cut_loops`)."""
-        return cut_loops(self.source) > cut_loops(self.target)
+        with a hand out of view, legs cut by the frame, a hole)."""
+        return self.source.n_boundary_loops > self.target.n_boundary_loops
 
     @property
     def partial_target(self) -> bool:
-        """Whether the target has parts missing: more boundary loops than the source (:func:`cut_loops`)."""
-        return cut_loops(self.target) > cut_loops(self.source)
+        """Whether the target has parts missing: more boundary loops than the source."""
+        return self.target.n_boundary_loops > self.source.n_boundary_loops
 
     def __post_init__(self) -> None:
         if (self.seed_source is None) != (self.seed_target is None):

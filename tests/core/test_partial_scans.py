@@ -14,7 +14,6 @@ from gmds_core.solver.evaluation import evaluate_truth
 from gmds_core.solver.gmds import candidate_symmetry
 from gmds_core.solver.initialization import distance_quantiles
 from gmds_core.solver.partial import coarse_away_from_cuts, crop
-from gmds_core.solver.problem import DEFECT_LOOP, cut_loops
 
 from ..conftest import faust_mesh, faust_template, needs_data
 
@@ -33,26 +32,6 @@ def test_the_boundary_loops_of_a_tube_are_as_long_as_its_rims(cylinder):
     """Two rims of a 64-gon of radius 1: 128 sin(pi / 64) each."""
     assert np.allclose(cylinder.boundary_loop_lengths, 128 * np.sin(np.pi / 64))
     assert len(icosphere(2).boundary_loop_lengths) == 0
-
-
-def test_a_hole_of_a_few_edges_is_a_scanning_defect_not_a_part_missing():
-    """On a unit sphere of 10,242 vertices, a vertex and its two rings out (16 vertices) leave a
-    loop of 0.172 sqrt(area), under DEFECT_LOOP (0.2): the match treats both as whole, either way
-    round. With a third ring out too (31 vertices, a loop of 0.229) a part is missing."""
-    sphere = icosphere(5)
-    out = np.zeros(sphere.n_vertices, dtype=bool)
-    out[0] = True
-    for _ in range(2):
-        out |= sphere.vertex_adjacency @ out.astype(float) > 0
-    pitted, _ = sphere.submesh(~out)
-    assert pitted.n_boundary_loops == 1 and cut_loops(pitted) == 0
-    assert not GMDSProblem(pitted, sphere).partial_source
-    assert not GMDSProblem(sphere, pitted).partial_target
-    out |= sphere.vertex_adjacency @ out.astype(float) > 0
-    holed, _ = sphere.submesh(~out)
-    assert holed.boundary_loop_lengths[0] / np.sqrt(holed.area) > DEFECT_LOOP
-    assert GMDSProblem(holed, sphere).partial_source
-    assert GMDSProblem(sphere, holed).partial_target
 
 
 def test_the_coarse_samples_are_taken_away_from_the_cut():
