@@ -38,8 +38,8 @@ __all__ = ["RepairOutcome", "outlying_regions", "region_labels", "repair_regions
 
 #: a turned region's new placement is kept when it raises the level's orientation agreement by
 #: at least this much and its objective is at most TURN_SLACK times the level's (faust_r 040 ->
-#: 047 without its head: -0.43 -> +0.57 at 1.05 times the objective; the 14 whole faust_r pairs
-#: tried keep their maps)
+#: 047 without its head: -0.43 -> +0.57 at 1.05 times the objective; the 40 faust_r, 20 sumner
+#: and 7 face pairs of docs/faust_r_benchmark.md keep their maps within 0.0007)
 TURN_GAIN = 0.2
 TURN_SLACK = 1.25
 
