@@ -54,10 +54,11 @@ def test_the_signatures_map_onto_a_mirror_image_swaps_left_and_right():
 
 @needs_data
 @pytest.mark.slow
-def test_a_match_gmds_alone_turns_front_to_back_comes_out_right_with_the_signatures_map():
-    """faust_r 072 -> 073: GMDS alone (``second_start=False``) ends with the front on the back
-    (0.486 direct error at the template points); with the signatures' map as a start and as a
-    rival, measured 0.0199."""
+def test_a_match_that_gmds_alone_turned_front_to_back_comes_out_right_both_ways():
+    """faust_r 072 -> 073: GMDS alone (``second_start=False``) ended with the front on the back
+    (0.486 direct error at the template points) until the regions turned against the rest were
+    re-seated; now it ends at 0.0200. With the signatures' map as a start and as a rival,
+    measured 0.0199."""
     source, target = faust_mesh("tr_reg_072"), faust_mesh("tr_reg_073")
     oracle = GeodesicOracle(target, "fmm")
     template_s, template_t = faust_template("tr_reg_072"), faust_template("tr_reg_073")
@@ -77,4 +78,4 @@ def test_a_match_gmds_alone_turns_front_to_back_comes_out_right_with_the_signatu
     assert error(corr) < 0.023
     assert corr.quality.orientation > 0.5 and not corr.quality.doubtful
     alone = iter_match(GMDSProblem(source, target), GMDSOptions(dense=True, second_start=False))
-    assert error(drain(alone)) > 0.3
+    assert error(drain(alone)) < 0.023
