@@ -18,7 +18,7 @@ from ..mesh import TriMesh
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray, IndexArray
 
-__all__ = ["orientation_agreement", "point_orientation"]
+__all__ = ["agreement_share", "orientation_agreement", "point_orientation"]
 
 
 def _turns(mesh: TriMesh, faces: IndexArray, corner_distances: FloatArray, j: IndexArray, k: IndexArray):
@@ -118,7 +118,12 @@ def orientation_agreement(
         meaningless on a non-orientable surface. Each pair of
         neighbours counts by how far from collinear its directions are on the source.
     """
-    agreement, weight = point_orientation(source, source_vertices, source_rows, target_oracle, target_points,
-                                          neighbours)
+    return agreement_share(*point_orientation(source, source_vertices, source_rows, target_oracle, target_points,
+                                              neighbours))
+
+
+def agreement_share(agreement: FloatArray, weight: FloatArray) -> float:
+    """In [-1, 1]: the summed agreement of some points of :func:`point_orientation` over their
+    summed weight (0 without weight)."""
     total = float(weight.sum())
     return float(agreement.sum()) / total if total > 0 else 0.0

@@ -32,6 +32,7 @@ from ..surface_points import SurfacePoints
 from ..typed import FloatArray, IndexArray
 from .initialization import interpolate_points
 from .optimize import StepReport
+from .orientation import agreement_share
 
 __all__ = ["RepairOutcome", "outlying_regions", "region_labels", "repair_regions", "reseat_turned_regions",
            "turned_regions"]
@@ -102,7 +103,7 @@ def turned_regions(agreement: FloatArray, weight: FloatArray, labels: IndexArray
         otherwise: a map turned over as a whole is a mirror image, not a region to re-seat).
     """
     regions = np.unique(labels)
-    agreements = np.array([agreement[labels == r].sum() / max(weight[labels == r].sum(), 1e-300) for r in regions])
+    agreements = np.array([agreement_share(agreement[labels == r], weight[labels == r]) for r in regions])
     if not np.any(agreements > 0):
         return np.empty(0, dtype=np.int64)
     return regions[agreements < 0]
@@ -251,15 +252,14 @@ def reseat_turned_regions(
     members = np.concatenate([[anchor], np.flatnonzero(inside & (np.arange(len(labels)) != anchor))])
     rest = np.flatnonzero(~inside)
     limit = TURN_SLACK * objective(points, gradient=False).value
-    best, best_agreement = None, agreement.sum() / max(weight.sum(), 1e-300) + TURN_GAIN
+    best, best_agreement = None, agreement_share(agreement, weight) + TURN_GAIN
     tried = _places(objective.oracle, points, anchor, rest, source_distances, placement_weights, candidates, starts)
     for k, vertex in enumerate(tried):
         if on_start is not None:
             on_start(anchor, k + 1, len(tried))
         start = _reseat(objective.oracle, points, members, vertex, source_distances, neighbours)
         trial = yield from optimize(objective, start)
-        trial_agreement, trial_weight = orientation(trial)
-        score = trial_agreement.sum() / max(trial_weight.sum(), 1e-300)
+        score = agreement_share(*orientation(trial))
         if score >= best_agreement and objective(trial, gradient=False).value <= limit:
             best, best_agreement = trial, score
     names = tuple(int(r) for r in turned)
