@@ -150,9 +150,12 @@ def analyse(
     if truth is not None:
         yield IterationReport("analysis", n_points=n, message="geodesic error against ground truth")
         at_samples = truth.covers(samples)
+        # a source vertex the map gives no image (a target with parts missing) has no error to show
         if at_samples:
             report = evaluate_truth(target_oracle, truth, None, samples, points)
         else:
-            report = evaluate_truth(target_oracle, truth, dense)
+            report = evaluate_truth(target_oracle, truth, dense, unmatched=corr.unmatched)
+            if corr.unmatched is not None:  # the truth as scored: the views colour its pairs by the errors
+                truth = truth.subset(~np.asarray(corr.unmatched, dtype=bool)[truth.source_vertices])
         errors = report.errors
     return Analysis(source_labels, target_labels, dense, distortion, errors, report, truth, at_samples)

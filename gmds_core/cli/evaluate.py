@@ -49,7 +49,7 @@ def _cmd_evaluate(args) -> int:
                         f"{target.n_faces}: was it matched into another target?")
     truth = _read_truth(args, source, target)
     oracle = GeodesicOracle(target, args.geodesics)
-    report = evaluate_truth(oracle, truth, dense, corr.source_vertices, corr.target_points)
+    report = evaluate_truth(oracle, truth, dense, corr.source_vertices, corr.target_points, unmatched=corr.unmatched)
     where = "source vertices through the dense map" if dense is not None else "samples"
     print(f"ground truth: {truth.description}")
     print(f"{len(report.errors)} points scored ({where})")

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import GMDSError
 from ..mesh import TriMesh
-from ..typed import IndexArray
+from ..typed import BoolArray, IndexArray
 
 __all__ = [
     "GroundTruth",
@@ -97,6 +97,13 @@ class GroundTruth:
         bool
         """
         return bool(np.isin(np.asarray(vertices), self.source_vertices).all())
+
+    def subset(self, keep: BoolArray) -> GroundTruth:
+        """The pairs where ``keep`` ((K,) bool) is set, mirrors included."""
+        keep = np.asarray(keep, dtype=bool)
+        mirror = None if self.target_mirror is None else self.target_mirror[keep]
+        return replace(self, source_vertices=self.source_vertices[keep], target_vertices=self.target_vertices[keep],
+                       target_mirror=mirror)
 
     def with_symmetry(self, symmetry: IndexArray, description: str | None = None) -> GroundTruth:
         """The same truth with mirrors from a per-vertex symmetry map of the target.

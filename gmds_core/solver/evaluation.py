@@ -16,7 +16,7 @@ from ..geodesics.interpolation import corner_spread
 from ..geodesics.oracle import GeodesicOracle
 from ..io.ground_truth import GroundTruth
 from ..surface_points import SurfacePoints
-from ..typed import FloatArray, IndexArray
+from ..typed import BoolArray, FloatArray, IndexArray
 
 __all__ = ["ErrorReport", "geodesic_errors", "evaluate_map", "evaluate_truth"]
 
@@ -85,6 +85,9 @@ class ErrorReport:
         vertex (the literature's symmetric error), when a mirror is known.
     source_vertices : (N,) int or None
         The source vertex of each point, when known (:func:`evaluate_truth` sets it).
+    left_unmatched : int
+        True pairs left out because the map gives their source vertex no image (a target with
+        parts missing): the truth has an image for each, so each is a vertex wrongly flagged.
     """
 
     mean: float
@@ -95,6 +98,7 @@ class ErrorReport:
     errors: FloatArray
     symmetric_mean: float | None = None
     source_vertices: IndexArray | None = None
+    left_unmatched: int = 0
 
     @property
     def best_mean(self) -> float:
@@ -111,6 +115,8 @@ class ErrorReport:
                 out.append(f"symmetric mean error (nearer of the true and mirrored vertex): {self.symmetric_mean:.4f}")
             out.append(f"points mapped to their left/right mirror image: {self.mirrored_points}")
             out.append("whole map flipped left/right: " + ("yes" if self.flipped else "no"))
+        if self.left_unmatched:
+            out.append(f"true pairs left out, their source vertex reported without an image: {self.left_unmatched:,}")
         return out
 
 
@@ -173,6 +179,7 @@ def evaluate_truth(
     dense: SurfacePoints | None = None,
     samples: IndexArray | None = None,
     sample_points: SurfacePoints | None = None,
+    unmatched: BoolArray | None = None,
 ) -> ErrorReport:
     """Score a map against a :class:`~gmds_core.io.ground_truth.GroundTruth`.
 
@@ -193,6 +200,10 @@ def evaluate_truth(
         Source samples (``corr.source_vertices``), used when there is no dense map.
     sample_points : SurfacePoints, optional
         Their images (``corr.target_points``).
+    unmatched : (M_s,) bool, optional
+        Source vertices the map gives no image (``corr.unmatched``): with a dense map their true
+        pairs are left out of the errors and counted in ``left_unmatched`` (the samples always have
+        an image: they are where the target's samples landed).
 
     Returns
     -------
@@ -206,13 +217,31 @@ def evaluate_truth(
         When the result maps neither every source vertex the truth needs nor has it as samples:
         match with ``--dense`` (``dense=True``) to map every source vertex.
     """
-    sv, tv, mirror = truth.source_vertices, truth.target_vertices, truth.target_mirror
     if len(truth) == 0:
         raise GMDSError(f"{truth.description}: the ground truth has no points to score")
+    if dense is not None and truth.source_vertices.max() >= len(dense):
+        raise GMDSError(f"{truth.description} refers to source vertex {int(truth.source_vertices.max())}, but the "
+                        f"dense map has {len(dense)} points: was the result matched from another source?")
+    left_out = 0
+    if unmatched is not None and dense is not None:
+        unmatched = np.asarray(unmatched, dtype=bool)
+        if len(unmatched) != len(dense):
+            raise GMDSError(f"{len(unmatched)} unmatched flags for a dense map of {len(dense)} points: "
+                            "give one flag per source vertex")
+        flagged = unmatched[truth.source_vertices]
+        left_out = int(flagged.sum())
+        if left_out == len(truth):
+            raise GMDSError(f"{truth.description}: the map gives none of its {len(truth):,} source vertices an image "
+                            "on the target, so there is nothing to score")
+        truth = truth.subset(~flagged)
+    report = _evaluate_pairs(oracle, truth, dense, samples, sample_points)
+    return replace(report, left_unmatched=left_out)
+
+
+def _evaluate_pairs(oracle, truth, dense, samples, sample_points) -> ErrorReport:
+    """:func:`evaluate_truth` of a truth whose every source vertex has an image."""
+    sv, tv, mirror = truth.source_vertices, truth.target_vertices, truth.target_mirror
     if dense is not None:
-        if sv.max() >= len(dense):
-            raise GMDSError(f"{truth.description} refers to source vertex {int(sv.max())}, but the dense map has "
-                            f"{len(dense)} points: was the result matched from another source?")
         report = evaluate_map(oracle, dense.subset(sv), tv, mirror_truth=mirror)
         return replace(report, source_vertices=sv)
     if samples is None or sample_points is None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -33,6 +35,16 @@ def test_match_then_evaluate(demo, tmp_path, capsys):
     assert main(["evaluate", str(out), str(src), str(tgt), "--gt", "identity"]) == 0
     printed = capsys.readouterr().out
     assert "mean geodesic error" in printed and "under 0.05" in printed
+    # a result onto a target with parts missing: the vertices it gives no image are not scored
+    corr = load_correspondence(out)
+    unmatched = np.zeros(len(corr.dense), dtype=bool)
+    unmatched[:500] = True
+    flagged = tmp_path / "flagged.npz"
+    replace(corr, unmatched=unmatched).save(flagged)
+    assert main(["evaluate", str(flagged), str(src), str(tgt), "--gt", "identity"]) == 0
+    printed = capsys.readouterr().out
+    assert f"{len(unmatched) - 500} points scored" in printed
+    assert "true pairs left out, their source vertex reported without an image: 500" in printed
 
 
 def test_match_reports_unitless_figures_and_no_refine_keeps_the_eq6_map(demo, tmp_path, capsys):

@@ -313,3 +313,28 @@ def test_cli_evaluate_refuses_inconsistent_truth_flags(figure_match, capsys, mon
     monkeypatch.chdir(folder)
     code, _, err = scored(capsys, "evaluate", "dense.npz", src, tgt, *args)
     assert code == 2 and len(err.splitlines()) == 1 and message in err, err
+
+
+def test_pairs_whose_source_vertex_has_no_image_are_left_out_and_counted(pair):
+    _, _, c = pair
+    oracle = GeodesicOracle(c)
+    truth = GroundTruth(np.arange(12), np.arange(12), None, "map")
+    images = np.arange(16)
+    images[[2, 5, 9]] = 15  # flagged vertices: their images were pressed somewhere far
+    dense = SurfacePoints.from_vertices(c, images)
+    unmatched = np.zeros(16, dtype=bool)
+    unmatched[[2, 5, 9, 13]] = True  # 13 has no true pair: nothing to leave out there
+    report = evaluate_truth(oracle, truth, dense, unmatched=unmatched)
+    assert report.mean == pytest.approx(0, abs=1e-9) and report.left_unmatched == 3
+    np.testing.assert_array_equal(report.source_vertices, np.setdiff1d(np.arange(12), [2, 5, 9]))
+    assert "true pairs left out, their source vertex reported without an image: 3" in report.lines()
+    assert evaluate_truth(oracle, truth, dense).mean > 0.1  # scored as they are without the flags
+    # the samples always have an image: the flags do not apply there
+    samples = np.array([2, 3])
+    at_samples = evaluate_truth(oracle, truth, None, samples, SurfacePoints.from_vertices(c, samples),
+                                unmatched=unmatched)
+    assert len(at_samples.errors) == 2 and at_samples.left_unmatched == 0
+    with pytest.raises(GMDSError, match="^map: the map gives none of its 12 source vertices an image on the target"):
+        evaluate_truth(oracle, truth, dense, unmatched=np.ones(16, dtype=bool))
+    with pytest.raises(GMDSError, match="^3 unmatched flags for a dense map of 16 points: give one flag per"):
+        evaluate_truth(oracle, truth, dense, unmatched=np.ones(3, dtype=bool))

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 import pyvista as pv
 from PySide6.QtCore import QPoint
 
@@ -141,7 +142,9 @@ def test_hovering_an_unmatched_vertex_marks_no_image(qtbot, window, monkeypatch)
         return False
 
     qtbot.waitUntil(says_no_image, timeout=5000)
-    assert view.has_overlay("hover") and not window.views["target"].has_overlay("hover")
+    # the mark is drawn by the same hover, which a busy machine can deliver after the message
+    qtbot.waitUntil(lambda: view.has_overlay("hover"), timeout=5000)
+    assert not window.views["target"].has_overlay("hover")
     hovered = view.overlay_positions("hover")[0]
     assert unmatched[int(np.argmin(np.linalg.norm(source.vertices - hovered, axis=1)))]
 
@@ -215,3 +218,43 @@ def test_a_session_keeps_what_has_no_image(qtbot, window, tmp_path):
     n = doc.mesh("source").n_vertices
     assert window.error_box.windowTitle() == "The session does not fit its meshes"
     assert f"flags {n - 5} source vertices as matched or not, but the source has {n}" in window.last_error
+
+
+def test_ground_truth_errors_leave_out_the_vertices_with_no_image(qtbot, window, monkeypatch, tmp_path):
+    from app.panels.truth_dialog import VTS
+
+    doc = window.document
+    n = doc.mesh("source").n_vertices
+    ids = np.arange(0, n, 9)  # template points at every 9th vertex (the pair has one vertex order)
+    for name in ("figure_a", "figure_b"):
+        (tmp_path / f"{name}.vts").write_text("".join(f"{i + 1}\n" for i in ids))
+    monkeypatch.setattr("app.panels.truth_dialog.QFileDialog.getOpenFileName",
+                        lambda *args: (str(tmp_path / "figure_a.vts"), VTS))
+    window.actions["truth_file"].trigger()
+    assert len(doc.truth) == len(ids)
+    corr = missing_forearm_result(window)
+    lost = corr.unmatched
+    images = np.arange(n)
+    images[lost] = int(np.argmin(doc.mesh("target").vertices[:, 0]))  # pressed onto the far hand
+    corr = replace(corr, dense=SurfacePoints.from_vertices(doc.mesh("target"), images))
+    run_returning(qtbot, window, monkeypatch, corr)
+
+    left_out = int(lost[ids].sum())
+    assert left_out > 5
+    analysis = doc.analysis
+    assert not analysis.errors_at_samples and len(analysis.errors) == len(ids) - left_out
+    assert analysis.error_report.mean == pytest.approx(0, abs=1e-9)  # the kept points are exact
+    assert analysis.error_report.left_unmatched == left_out
+    summary = window.accuracy.summary.text()
+    assert f"errors at {len(ids) - left_out} template points (dense map)" in summary
+    assert f"true pairs left out, their source vertex reported without an image: {left_out}" in summary
+    # the error view: the true images of the pairs left out have no error to show (grey)
+    window.set_colour_mode("error")
+    target_rgb = window.views["target"].colours()
+    assert np.all(target_rgb[ids[lost[ids]]] == 128)
+    assert not np.all(target_rgb[ids[~lost[ids]]] == 128, axis=1).any()
+    # without the flags the same map is scored at every template point, the forearm's far off
+    run_returning(qtbot, window, monkeypatch, replace(corr, unmatched=None))
+    errors = doc.analysis.errors
+    assert len(errors) == len(ids) and np.all(errors[lost[ids]] > 0.5) and np.all(errors[~lost[ids]] < 1e-9)
+    assert "left out" not in window.accuracy.summary.text()
