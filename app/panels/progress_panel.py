@@ -13,8 +13,7 @@ from ..views.stress_plot import StressPlot
 __all__ = ["ProgressPanel", "progress_fraction"]
 
 
-def progress_fraction(report: IterationReport, max_iterations: int, probe_levels: int = 3,
-                      probe_iterations: int | None = None) -> float:
+def progress_fraction(report: IterationReport, max_iterations: int, probe_levels: int = 3) -> float:
     """Share of the run done, counting levels equally and iterations within a level.
 
     While the automatic start probes its coarse hypotheses (each over the first ``probe_levels``
@@ -28,9 +27,6 @@ def progress_fraction(report: IterationReport, max_iterations: int, probe_levels
         Iteration budget of one level.
     probe_levels : int
         Levels each hypothesis is probed over (``GMDSOptions.probe_levels``).
-    probe_iterations : int, optional
-        Iteration budget of a probed level (``GMDSOptions.probe_iterations``; ``max_iterations``
-        when omitted).
 
     Returns
     -------
@@ -41,9 +37,7 @@ def progress_fraction(report: IterationReport, max_iterations: int, probe_levels
     if report.stage == "dense" or report.stage == "analysis":
         return 1.0
     iterating = report.stage == "optimize" or report.n_hypotheses > 0
-    budget = max_iterations if report.n_hypotheses == 0 or probe_iterations is None else \
-        min(probe_iterations, max_iterations)
-    within = min(report.iteration / max(budget, 1), 1.0) if iterating else 0.0
+    within = min(report.iteration / max(max_iterations, 1), 1.0) if iterating else 0.0
     if report.n_hypotheses > 0:
         probed = max(1, min(probe_levels, report.n_levels))
         share = min((report.level - 1 + within) / probed, 1.0)
@@ -74,7 +68,6 @@ class ProgressPanel(QWidget):
         layout.addWidget(self.plot, 2)
         self._max_iterations = 100
         self._probe_levels = 3
-        self._probe_iterations: int | None = None
         self._started = 0.0
         self._last_message = ""
 
@@ -86,11 +79,10 @@ class ProgressPanel(QWidget):
         """Everything logged so far."""
         return self.log_view.toPlainText()
 
-    def start(self, max_iterations: int, what: str, probe_levels: int = 3, probe_iterations: int | None = None) -> None:
-        """A job starts (``max_iterations`` a level, hypotheses probed over ``probe_levels`` levels of
-        ``probe_iterations``)."""
+    def start(self, max_iterations: int, what: str, probe_levels: int = 3) -> None:
+        """A job starts (``max_iterations`` a level, hypotheses probed over ``probe_levels`` levels)."""
         self._max_iterations = max_iterations
-        self._probe_levels, self._probe_iterations = probe_levels, probe_iterations
+        self._probe_levels = probe_levels
         self._last_message = ""
         self._started = time.perf_counter()
         self.bar.setValue(0)
@@ -106,8 +98,7 @@ class ProgressPanel(QWidget):
                 self.log(report.message)
             self._last_message = report.message
         report = reports[-1]
-        self.bar.setValue(round(1000 * progress_fraction(report, self._max_iterations, self._probe_levels,
-                                                            self._probe_iterations)))
+        self.bar.setValue(round(1000 * progress_fraction(report, self._max_iterations, self._probe_levels)))
         if report.n_hypotheses:
             self.bar.setFormat(f"hypothesis {report.hypothesis} of {report.n_hypotheses} · level {report.level}"
                                f"/{report.n_levels} · iteration {report.iteration} · %p%")

@@ -457,7 +457,7 @@ class MainWindow(FileCommands, SessionCommands, ExportCommands, HelpCommands, QM
         refresh_enabled(self, self.actions)
         self.cancel_button.setEnabled(True)
         options = self.document.options
-        self.progress.start(options.max_iterations, job.label, options.probe_levels, options.probe_iterations)
+        self.progress.start(options.max_iterations, job.label, options.probe_levels)
         job.on_started(self)
 
     def _on_progress(self, reports) -> None:

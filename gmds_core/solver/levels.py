@@ -111,16 +111,13 @@ class LevelSolver:
         return CombinedObjective(geodesic, embedding, scale), geodesic
 
     def descend(self, objective, start: SurfacePoints, level: int, size: int, label: str,
-                message: Callable[[], str] = lambda: "", hypothesis: tuple[int, int] = (0, 0),
-                max_iterations: int | None = None):
+                message: Callable[[], str] = lambda: "", hypothesis: tuple[int, int] = (0, 0)):
         """:func:`minimize` with each step reported; returns (points, iterations, last step).
 
         ``hypothesis`` (k, n): the reports say they are of the k-th of n coarse hypotheses.
-        ``max_iterations``: the options' when omitted.
         """
         options = self.options
-        budget = options.max_iterations if max_iterations is None else max_iterations
-        steps = minimize(objective, start, method=options.optimizer, max_iterations=budget,
+        steps = minimize(objective, start, method=options.optimizer, max_iterations=options.max_iterations,
                          tolerance=options.tolerance, gamma=options.gamma, beta=options.beta)
         last = [None]
 
@@ -133,11 +130,11 @@ class LevelSolver:
         return points, 0 if last[0] is None else last[0].iteration, last[0]
 
     def optimize(self, level: int, start: SurfacePoints, size: int, label: str,
-                 hypothesis: tuple[int, int] = (0, 0), max_iterations: int | None = None) -> Reports:
+                 hypothesis: tuple[int, int] = (0, 0)) -> Reports:
         """One level's descent from ``start``; its record."""
         objective, geodesic = self.objectives(level, start, size)
         points, iterations, last = yield from self.descend(objective, start, level, size, label,
-                                                           hypothesis=hypothesis, max_iterations=max_iterations)
+                                                           hypothesis=hypothesis)
         # the record keeps the paper's stress (eq. 7), without the commute-time term
         final = geodesic(points, gradient=False) if last is None or objective is not geodesic else last
         return LevelRecord(self.samples[:size], start, points, final.value, final.distortion, iterations)
@@ -221,12 +218,11 @@ class LevelSolver:
     def probe(self, start: SurfacePoints, hypothesis: tuple[int, int] = (0, 0)
               ) -> Generator[IterationReport, None, list[LevelRecord]]:
         """The probed levels of one coarse hypothesis (the k-th of n); their records."""
-        budget = min(self.options.probe_iterations, self.options.max_iterations)
-        trial = [(yield from self.optimize(1, start, self.sizes[0], "initialization", hypothesis, budget))]
+        trial = [(yield from self.optimize(1, start, self.sizes[0], "initialization", hypothesis))]
         for level in range(2, self.probe_levels + 1):
             size = self.sizes[level - 1]
             trial.append((yield from self.optimize(level, self.extend(trial[-1], size), size, "initialization",
-                                                   hypothesis, budget)))
+                                                   hypothesis)))
         return trial
 
     def finish(self, records: list[LevelRecord]) -> Generator[IterationReport, None, list[LevelRecord]]:

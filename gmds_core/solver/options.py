@@ -50,11 +50,6 @@ class GMDSOptions:
         orientation at least half as well as the best one first, then by the signature gap
         (``signature_probe``) or the distortion. When the finished map still comes out
         mirrored, see ``retries``.
-    probe_iterations : int
-        Iterations per probed level of each hypothesis (at most ``max_iterations``): the probes
-        rank the hypotheses and need not converge, the kept one is optimized on at the next
-        levels. Probes ran about 25 iterations a level to the tolerance, most of the match's
-        iterations; with 12, 10 faust_r pairs kept their maps (error within 0.0001).
     retries : int
         When the finished map turns the surface over (orientation agreement under
         :data:`~gmds_core.solver.quality.DOUBTFUL_ORIENTATION`), up to this many next hypotheses are
@@ -149,7 +144,6 @@ class GMDSOptions:
     target_candidates: int = 128
     hypotheses: int = 16
     probe_levels: int = 3
-    probe_iterations: int = 12
     signature_probe: int = 1000
     retries: int = 2
     prefer_orientation: bool = True
@@ -184,7 +178,6 @@ class GMDSOptions:
             (0 < self.gamma < 1 and 0 < self.beta < 1, "gamma and beta must lie in (0, 1)"),
             (self.hypotheses >= 1, "hypotheses must be at least 1"),
             (self.probe_levels >= 1, "probe_levels must be at least 1"),
-            (self.probe_iterations >= 1, "probe_iterations must be at least 1"),
             (self.locality >= 0, "locality must be >= 0"),
             (self.commute_weight >= 0 and self.commute_weight_coarse >= 0, "commute-time weights must be >= 0"),
             (self.commute_modes >= 1, "commute_modes must be at least 1"),

@@ -36,7 +36,7 @@ def test_run_shows_levels_patches_dense_distortion_and_error(qtbot, window):
     probed = [r for r in seen if r.n_hypotheses]
     assert {r.hypothesis for r in probed} == set(range(1, probed[0].n_hypotheses + 1))
     options = doc.options
-    shares = [progress_fraction(r, options.max_iterations, options.probe_levels, options.probe_iterations) for r in seen
+    shares = [progress_fraction(r, options.max_iterations, options.probe_levels) for r in seen
               if r.stage in ("initialization", "optimize") and r.level]
     assert np.all(np.diff(shares) >= 0) and 0 < shares[-1] <= 1
     labels = [label for _, label in window.progress.plot.markers]
