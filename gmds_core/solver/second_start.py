@@ -13,8 +13,11 @@ Both dense maps are scored and the better one kept:
    both, a front-to-back map keeps geodesics but not the signatures, a map with limbs swapped
    matches the signatures of look-alike places but not the geodesics.
 
-On 40 faust_r pairs the rule kept the better of the two maps on every pair (mean error of the
-kept map 0.0206, of the better one 0.0205; GMDS alone 0.106, the functional map alone 0.070).
+On 40 faust_r pairs the rule kept the better of the two maps on every pair when it was written
+(mean error of the kept map 0.0206, of the better one 0.0205; GMDS alone 0.106, the functional map
+alone 0.070). The functional map alone is now 0.024 (right on 38 of 40): narrower signature bands
+(:attr:`~gmds_core.spectral.functional_map.FunctionalMapOptions.energy_width`) and a refinement
+that searches the whole target up to ``GLOBAL_MODES`` modes.
 """
 
 from __future__ import annotations
@@ -25,13 +28,18 @@ from dataclasses import dataclass
 from ..geodesics.oracle import GeodesicOracle
 from ..mesh import TriMesh
 from ..spectral.functional_map import FunctionalMapOptions, oriented_functional_map, point_map
-from ..spectral.refine import RefineReport, iter_refine, spectral_bases
+from ..spectral.refine import RefineOptions, RefineReport, iter_refine, spectral_bases
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray, IndexArray
 from .quality import assess_match
 from .signature_check import SignatureCheck
 
 __all__ = ["MapScore", "better_map", "iter_signature_map", "preference_keys", "score_map"]
+
+#: basis sizes up to which the signatures' map is refined by a search over the whole target
+#: (:attr:`~gmds_core.spectral.refine.RefineOptions.global_modes`): its point map is wrong in
+#: places by a limb's width or more (0.03-0.3 on faust_r), where the descent from it stays
+GLOBAL_MODES = 60
 
 
 def iter_signature_map(source: TriMesh, target: TriMesh,
@@ -48,7 +56,7 @@ def iter_signature_map(source: TriMesh, target: TriMesh,
     modes = min(options.signature_modes, source.n_vertices - 1, target.n_vertices - 1)
     phi_s, phi_t = spectral_bases(source, target, modes)
     start = SurfacePoints.from_vertices(target, point_map(c, phi_s, phi_t))
-    return (yield from iter_refine(source, target, start))
+    return (yield from iter_refine(source, target, start, RefineOptions(global_modes=GLOBAL_MODES)))
 
 
 @dataclass(frozen=True)

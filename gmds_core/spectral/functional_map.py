@@ -43,13 +43,19 @@ class FunctionalMapOptions:
         Eigenpairs the signatures are computed from (those of the refinement, computed once).
     energies : int
         Wave kernel energies: one descriptor each.
-    w_descriptors, w_laplacian, w_multiplication, w_orientation : float
-        Weights of the four terms, each term divided by its mean over random orthogonal maps.
+    energy_width : float
+        Width of each energy's band, as a fraction of the log-eigenvalue range
+        (:func:`~gmds_core.spectral.signatures.wave_kernel_signature`). Narrow bands tell more
+        places apart. On 40 faust_r pairs, the map refined (global search to 60 modes) was right
+        (direct error under 0.04) on 38 with 0.07 against 31 with seven energy steps (0.143),
+        mean 0.024 against 0.062 (002 -> 007 0.225 -> 0.022, 001 -> 021 0.295 -> 0.016,
+        042 -> 069 0.059 -> 0.021); 0.05 was right on 35.
     """
 
     modes: int = 30
     signature_modes: int = SIGNATURE_MODES
     energies: int = 50
+    energy_width: float = 0.07
     w_descriptors: float = 1.0
     w_laplacian: float = 0.1
     w_multiplication: float = 1.0
@@ -109,7 +115,7 @@ def oriented_functional_map(source: TriMesh, target: TriMesh,
     phi_s, phi_t = spectral_bases(source, target, modes)
     ops_s, ops_t = (
         _Operators(mesh, phi[:, :k], laplacian_eigenpairs(mesh, modes)[0][:k],
-                   np.exp(wave_kernel_signature(mesh, modes, options.energies)))
+                   np.exp(wave_kernel_signature(mesh, modes, options.energies, options.energy_width)))
         for mesh, phi in ((source, phi_s), (target, phi_t))
     )
     lap = (ops_s.values[:, None] - ops_t.values[None, :]) ** 2

@@ -73,6 +73,11 @@ class RefineOptions:
         ZoomOut ended lower (062 -> 066: 0.0144 against 0.0247).
     sub_vertex : bool
         Place the final images inside triangles instead of on vertices.
+    global_modes : int
+        Up to this basis size each image is searched over the whole target, not by descent from
+        where it is: for a start that is wrong in places by more than a limb's width (the point
+        map of a functional map), which the descent would keep (see
+        :func:`~gmds_core.solver.second_start.iter_signature_map`). 0: descent from the start.
     """
 
     first_modes: int = 20
@@ -80,6 +85,7 @@ class RefineOptions:
     step: int = 3
     orthogonal: bool = False
     sub_vertex: bool = True
+    global_modes: int = 0
 
 
 @dataclass(frozen=True)
@@ -205,6 +211,7 @@ def zoomout(
     sizes: list[int],
     orthogonal: bool = False,
     moving: BoolArray | None = None,
+    global_modes: int = 0,
 ) -> Generator[RefineReport, None, tuple[np.ndarray, FloatArray]]:
     """ZoomOut steps for some source vertices; a generator, one report per basis size.
 
@@ -227,6 +234,8 @@ def zoomout(
     orthogonal : bool
     moving : (n,) bool, optional
         The vertices whose image is searched; the others' images stay as given (all move by default).
+    global_modes : int
+        Basis sizes up to which the search is over every target vertex (:attr:`RefineOptions.global_modes`).
 
     Returns
     -------
@@ -245,7 +254,10 @@ def zoomout(
         # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
         # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
         # the source's into the target basis)
-        nearest = nearest_rows_near(phi_s[moving, :k], phi_t[:, :k] @ c.T, rings, vertices[moving])
+        if k <= global_modes:
+            nearest = nearest_rows(phi_s[moving, :k], phi_t[:, :k] @ c.T)
+        else:
+            nearest = nearest_rows_near(phi_s[moving, :k], phi_t[:, :k] @ c.T, rings, vertices[moving])
         changed = int(np.sum(nearest != vertices[moving]))
         vertices[moving], images[moving] = nearest, phi_t[nearest]
         yield RefineReport(k, sizes[-1], changed)
@@ -331,7 +343,8 @@ def iter_refine(
     weights = source.vertex_areas * np.where(fitted, 1.0, MASKED_WEIGHT)
     images = carry_values(target, points, phi_t)  # (M_s, k): target modes at each image
     vertices, c = yield from zoomout(phi_s, weights, phi_t, two_rings(target), images,
-                                     points.nearest_vertices(target), sizes, options.orthogonal, moving=fitted)
+                                     points.nearest_vertices(target), sizes, options.orthogonal, moving=fitted,
+                                     global_modes=options.global_modes)
     refined = SurfacePoints.from_vertices(target, vertices)
     if options.sub_vertex:
         refined = nearest_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)

@@ -14,7 +14,8 @@ __all__ = ["SIGNATURE_MODES", "wave_kernel_signature"]
 SIGNATURE_MODES = 120
 
 
-def wave_kernel_signature(mesh: TriMesh, modes: int = SIGNATURE_MODES, energies: int = 32) -> FloatArray:
+def wave_kernel_signature(mesh: TriMesh, modes: int = SIGNATURE_MODES, energies: int = 32,
+                          width: float | None = None) -> FloatArray:
     """Logarithm of the wave kernel signature of every vertex, scale-free.
 
     Parameters
@@ -24,6 +25,9 @@ def wave_kernel_signature(mesh: TriMesh, modes: int = SIGNATURE_MODES, energies:
         Laplacian eigenpairs used (the constant one included).
     energies : int
         Log-energies sampled evenly between the logs of the second and the last eigenvalue.
+    width : float, optional
+        Standard deviation of each energy's Gaussian band, as a fraction of that log range;
+        by default seven energy steps (``7 / (energies - 1)``).
 
     Returns
     -------
@@ -37,7 +41,10 @@ def wave_kernel_signature(mesh: TriMesh, modes: int = SIGNATURE_MODES, energies:
     values, vectors = values[1:] * mesh.area, vectors[:, 1:] ** 2 * mesh.area
     log_values = np.log(np.maximum(values, 1e-12))
     e = np.linspace(log_values[0], log_values[-1], energies)
-    sigma = 7.0 * (e[1] - e[0]) if energies > 1 else 1.0
+    if width is not None:
+        sigma = width * (log_values[-1] - log_values[0])
+    else:
+        sigma = 7.0 * (e[1] - e[0]) if energies > 1 else 1.0
     weights = np.exp(-((e[None, :] - log_values[:, None]) ** 2) / (2 * sigma**2))  # (k, energies)
     # a floor keeps the logs finite where every mode vanishes
     return np.log(np.maximum((vectors @ weights) / weights.sum(axis=0), 1e-12))

@@ -53,6 +53,19 @@ def test_the_signatures_map_onto_a_mirror_image_swaps_left_and_right():
 
 
 @needs_data
+def test_the_signatures_map_of_two_people_puts_every_limb_right():
+    """faust_r 002 -> 007 (two people, own triangulations): with bands of seven energy steps
+    (0.143 of the log range) and the descent, the signatures' map was 0.227 direct error at the
+    template points; with bands of 0.07 and the search over the whole target to 60 modes, 0.0218
+    (GMDS 0.0220, ZoomOut 0.0216)."""
+    source, target = faust_mesh("tr_reg_002"), faust_mesh("tr_reg_007")
+    mapped = drain(iter_signature_map(source, target))
+    errors = geodesic_errors(GeodesicOracle(target, "fmm"), mapped.subset(faust_template("tr_reg_002")),
+                             faust_template("tr_reg_007"))
+    assert errors.mean() < 0.025
+
+
+@needs_data
 @pytest.mark.slow
 def test_a_match_that_gmds_alone_turned_front_to_back_comes_out_right_both_ways():
     """faust_r 072 -> 073: GMDS alone (``second_start=False``) ended with the front on the back

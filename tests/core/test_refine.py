@@ -81,6 +81,25 @@ def test_a_noisy_identity_is_pulled_back_to_the_identity(figure_pair, rng):
     assert after < 0.5 * mesh.mean_edge_length / np.sqrt(mesh.area)
 
 
+@pytest.mark.parametrize("share", [0.3, 0.5])
+def test_a_search_over_the_whole_target_brings_back_images_sent_far_away(figure_pair, rng, share):
+    """A share of the vertices sent to random vertices: the descent from where they are leaves a
+    fifth to two fifths of them over a tenth of the figure away (measured 0.16 and 0.29 mean);
+    searched over the whole target up to 30 modes, the map is the identity again."""
+    mesh = figure_pair[0]
+    start = np.arange(mesh.n_vertices)
+    far = rng.random(mesh.n_vertices) < share
+    start[far] = rng.integers(0, mesh.n_vertices, int(far.sum()))
+    points = SurfacePoints.from_vertices(mesh, start)
+    oracle = GeodesicOracle(mesh, "fmm")
+    truth = np.arange(mesh.n_vertices)
+    descended = geodesic_errors(oracle, refine_map(mesh, mesh, points, RefineOptions(last_modes=60)), truth)
+    searched = geodesic_errors(oracle, refine_map(mesh, mesh, points, RefineOptions(last_modes=60, global_modes=30)),
+                               truth)
+    assert np.mean(descended > 0.1) > 0.15
+    assert searched.max() < 1e-9
+
+
 def test_refinement_improves_a_match_between_two_poses(figure_pair):
     source, target = figure_pair
     corr = match(source, target, n_samples=80, levels=5, dense=True, refine=False)
