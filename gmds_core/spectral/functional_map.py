@@ -49,7 +49,7 @@ class FunctionalMapOptions:
         places apart. On 40 faust_r pairs, the map refined (global search to 60 modes) was right
         (direct error under 0.04) on 38 with 0.07 against 31 with seven energy steps (0.143),
         mean 0.024 against 0.062 (002 -> 007 0.225 -> 0.022, 001 -> 021 0.295 -> 0.016,
-        042 -> 069 0.059 -> 0.021); 0.05 was right on 35.
+        042 -> 069 0.059 -> 0.021); 0.05 was right on 34 (benchmarks/signature_map.py).
     """
 
     modes: int = 30

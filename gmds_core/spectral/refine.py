@@ -146,11 +146,13 @@ def nearest_rows(queries: FloatArray, rows: FloatArray) -> np.ndarray:
     Brute force through matrix products, a block of queries at a time: in the 30 spectral
     coordinates of a functional map on 5k-vertex meshes it took 0.2 s against 0.7 s for a
     k-d tree (whose pruning fails in that many dimensions). Past ``BRUTE_FORCE_PAIRS``
-    query-row pairs the k-d tree is used, whose cost grows more slowly.
+    query-row pairs the k-d tree is used, whose cost grows more slowly. The products are in
+    single precision, half the time of double (8,400 x 8,400 rows of 40 coordinates, one
+    thread: 0.18-0.23 s against 0.35-0.44 s) with the same nearest rows on random data.
     """
-    queries, rows = np.ascontiguousarray(queries, dtype=float), np.ascontiguousarray(rows, dtype=float)
     if len(queries) * len(rows) > BRUTE_FORCE_PAIRS:
-        return cKDTree(rows).query(queries)[1].astype(np.int64)
+        return cKDTree(np.asarray(rows, dtype=float)).query(np.asarray(queries, dtype=float))[1].astype(np.int64)
+    queries, rows = np.ascontiguousarray(queries, dtype=np.float32), np.ascontiguousarray(rows, dtype=np.float32)
     norms = np.einsum("ij,ij->i", rows, rows)
     out = np.empty(len(queries), dtype=np.int64)
     block = max(1, BRUTE_FORCE_BLOCK // max(len(rows), 1))
