@@ -48,8 +48,10 @@ class FunctionalMapOptions:
         (:func:`~gmds_core.spectral.signatures.wave_kernel_signature`). Narrow bands tell more
         places apart. On 40 faust_r pairs, the map refined (global search to 60 modes) was right
         (direct error under 0.04) on 38 with 0.07 against 31 with seven energy steps (0.143),
-        mean 0.024 against 0.062 (002 -> 007 0.225 -> 0.022, 001 -> 021 0.295 -> 0.016,
+        mean 0.024 against 0.062 (002 -> 007 0.222 -> 0.022, 001 -> 021 0.294 -> 0.016,
         042 -> 069 0.059 -> 0.021); 0.05 was right on 34 (benchmarks/signature_map.py).
+    w_descriptors, w_laplacian, w_multiplication, w_orientation : float
+        Weights of the four terms, each term divided by its mean over random orthogonal maps.
     """
 
     modes: int = 30
