@@ -9,7 +9,7 @@ For every pair of faust_r/pairs.txt (spread evenly, as benchmarks/faust_r.py) an
 (``FunctionalMapOptions.energy_width``) the orientation-aware functional map is fitted once, and its
 point map is refined (``iter_refine``) with each ``global_modes`` (basis sizes up to which every
 image is searched over the whole target; 0: descent from the start). Each refined map is scored by
-its direct error at the template points (``.vts``) over the square root of the target's area; the
+its direct error at the template points (``.vts``, scored as benchmarks/faust_r.py does); the
 seconds are those of the refinement alone, with one BLAS thread. A map under
 benchmarks/faust_r.py's ``WRONG`` is counted right.
 """
@@ -30,7 +30,7 @@ from threadpoolctl import threadpool_limits
 from gmds_core import GeodesicOracle, SurfacePoints, read_mesh
 from gmds_core.atomic import replace_file
 from gmds_core.generators import drain
-from gmds_core.solver.evaluation import geodesic_errors
+from gmds_core.solver.evaluation import evaluate_truth
 from gmds_core.spectral.functional_map import FunctionalMapOptions, oriented_functional_map, point_map
 from gmds_core.spectral.laplacian import prefetch_eigenpairs
 from gmds_core.spectral.refine import RefineOptions, iter_refine, spectral_bases
@@ -62,8 +62,7 @@ def main(argv: list[str] | None = None) -> int:
         warnings.simplefilter("ignore")  # the faust_r files have vertices at one position
         for p, pair in enumerate(pairs):
             source, target = read_mesh(pair.source), read_mesh(pair.target)
-            truth_s, truth_t = (np.loadtxt(pair.source.parent.parent / f"corres/{path.stem}.vts", dtype=np.int64) - 1
-                                for path in (pair.source, pair.target))
+            truth = pair.read_truth(source, target)
             oracle = GeodesicOracle(target, "fmm")
             for mesh in (source, target):  # computed once, outside the timed refinements
                 prefetch_eigenpairs(mesh, [RefineOptions().last_modes, FunctionalMapOptions().signature_modes])
@@ -77,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
                     begun = time.perf_counter()
                     mapped = drain(iter_refine(source, target, start, RefineOptions(global_modes=g)))
                     seconds[p, s] = time.perf_counter() - begun
-                    errors[p, s] = geodesic_errors(oracle, mapped.subset(truth_s), truth_t).mean()
+                    errors[p, s] = evaluate_truth(oracle, truth, mapped).mean
             rows.append([f"{pair.label} {pair.source.stem} -> {pair.target.stem}"]
                         + [f"{e:.4f} ({t:.1f} s)" for e, t in zip(errors[p], seconds[p])])
             print(" | ".join(rows[-1]), flush=True)

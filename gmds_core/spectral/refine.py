@@ -256,10 +256,11 @@ def zoomout(
         # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
         # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
         # the source's into the target basis)
+        carried = phi_t[:, :k] @ c.T
         if k <= global_modes:
-            nearest = nearest_rows(phi_s[moving, :k], phi_t[:, :k] @ c.T)
+            nearest = nearest_rows(phi_s[moving, :k], carried)
         else:
-            nearest = nearest_rows_near(phi_s[moving, :k], phi_t[:, :k] @ c.T, rings, vertices[moving])
+            nearest = nearest_rows_near(phi_s[moving, :k], carried, rings, vertices[moving])
         changed = int(np.sum(nearest != vertices[moving]))
         vertices[moving], images[moving] = nearest, phi_t[nearest]
         yield RefineReport(k, sizes[-1], changed)
