@@ -3,7 +3,8 @@
 Usage::
 
     .venv/bin/python benchmarks/faust_r.py [--faust 40 | --pairs 0,20,40] [--sumner] [--faces]
-        [--only-gmds | --no-peer] [--option NAME=VALUE ...] [--out docs/faust_r_benchmark.md]
+        [--only-gmds | --no-peer] [--option NAME=VALUE ...] [--source-share 0.4]
+        [--out docs/faust_r_benchmark.md]
 
 In one process, for every pair: our automatic match ``gmds_core.match(source, target, dense=True)``
 (default options unless overridden) and pyFM (PyPI ``pyfmaps``, ``pip install -e ".[bench]"``)
@@ -14,6 +15,12 @@ FAUST_r (``.vts``, the literature's protocol), every source vertex on the sumner
 (identity truth, or lion2cat.txt), with the left/right mirror from ``.sym.vts`` or the ``.sym``
 maps. Seconds are the wall time of the whole match after the meshes were read (geodesics,
 eigenpairs, descriptors included), not of the scoring.
+
+With ``--source-share`` each source is first decimated to that share of its vertices (quadric
+error decimation, :func:`gmds_core.solver.decimated.decimated_copy`): a pair of other resolutions
+and triangulations, as scans meshed apart come; each true pair's source vertex becomes the copy's
+vertex nearest it, so the errors include the copy's own offset from the scan (under half an edge
+of the copy).
 
 A method that fails on a pair (pyFM assumes closed manifold meshes) is recorded as failed with the
 first line of its exception. On a busy machine OpenBLAS's spinning threads can slow pyFM's
@@ -30,11 +37,12 @@ import os
 import shlex
 import sys
 import time
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 from threadpoolctl import threadpool_info, threadpool_limits
 
 from gmds_core import Correspondence, GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, match, read_mesh
@@ -46,6 +54,7 @@ from gmds_core.io.ground_truth import (
     read_template_truth,
     read_vertex_map,
 )
+from gmds_core.solver.decimated import decimated_copy
 from gmds_core.solver.evaluation import ErrorReport, evaluate_truth
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
@@ -185,10 +194,22 @@ def run_zoomout(source: TriMesh, target: TriMesh) -> tuple[SurfacePoints, float]
     return SurfacePoints.from_vertices(target, p2p), seconds
 
 
-def run_pair(pair: Pair, options: GMDSOptions, peer: bool, blas_threads: int | None) -> dict[str, Outcome]:
+def decimated_source(source: TriMesh, truth: GroundTruth, share: float) -> tuple[TriMesh, GroundTruth]:
+    """The source decimated to ``share`` of its vertices, and the truth on the copy's nearest vertices."""
+    copy = decimated_copy(source, round(share * source.n_vertices)).coarse
+    if copy is source:
+        raise SystemExit(f"--source-share {share}: {source.name} could not be decimated; give a share below 0.5")
+    nearest = cKDTree(copy.vertices).query(source.vertices[truth.source_vertices])[1]
+    return copy, replace(truth, source_vertices=nearest.astype(np.int64), description=f"{truth.description} (decimated)")
+
+
+def run_pair(pair: Pair, options: GMDSOptions, peer: bool, blas_threads: int | None,
+             source_share: float | None = None) -> dict[str, Outcome]:
     """Both methods on one pair, scored on one target oracle (built after the timed matches)."""
     source, target = read_mesh(pair.source), read_mesh(pair.target)
     truth = pair.read_truth(source, target)
+    if source_share is not None:
+        source, truth = decimated_source(source, truth, source_share)
     runners = {"GMDS": lambda: run_gmds(source, target, options)}
     if peer:
         runners["ZoomOut"] = lambda: run_zoomout(source, target)
@@ -256,7 +277,8 @@ def blas_setting(blas_threads: int | None) -> str:
     return f"{blas_threads} (--blas-threads)" if blas_threads else f"the library default ({default})"
 
 
-def write_table(rows, methods: list[str], out: Path, command: str, options: GMDSOptions, blas: str) -> None:
+def write_table(rows, methods: list[str], out: Path, command: str, options: GMDSOptions, blas: str,
+                source_share: float | None = None) -> None:
     """The Markdown report, written atomically."""
     try:
         peer = f"pyfmaps {metadata.version('pyfmaps')}"
@@ -276,6 +298,8 @@ def write_table(rows, methods: list[str], out: Path, command: str, options: GMDS
         "`fit(K=30, w_descr=1, w_lap=0.1, w_dcomm=1, w_orient=1)`, `zoomout_refine(nit=16, step=5)` (30 -> 110), "
         f"`get_p2p`. One process on {os.cpu_count()} cores; BLAS threads: {blas}.",
         "",
+        *([f"Every source decimated to {source_share:g} of its vertices before both matches (--source-share); "
+           "each true pair's source vertex is the copy's vertex nearest it.", ""] if source_share else []),
         "Errors: geodesic distance on the target from each mapped point to its true image over the square root of "
         "the target's area, averaged over the 5,000 template points (faust_r, `.vts`) or over every source vertex "
         "(sumner, faces; both methods through their map of every source vertex). *Symmetric*: per point the "
@@ -307,8 +331,12 @@ def main(argv: list[str] | None = None) -> int:
                         help="override a GMDSOptions field, e.g. --option n_samples=300")
     parser.add_argument("--blas-threads", type=int, metavar="N",
                         help="limit BLAS to N threads for both methods (default: the library's own)")
+    parser.add_argument("--source-share", type=float, metavar="S",
+                        help="decimate every source to this share of its vertices (0 < S < 0.5) before matching")
     parser.add_argument("--out", default="docs/faust_r_benchmark.md")
     args = parser.parse_args(argv)
+    if args.source_share is not None and not 0 < args.source_share < 0.5:
+        raise SystemExit(f"--source-share {args.source_share}: give a share between 0 and 0.5, e.g. 0.4")
     options = parse_options(args.option)
     if not args.only_gmds:
         try:
@@ -331,11 +359,11 @@ def main(argv: list[str] | None = None) -> int:
     out, rows = Path(args.out), []
     blas = blas_setting(args.blas_threads)
     for pair in pairs:
-        outcomes = run_pair(pair, options, not args.only_gmds, args.blas_threads)
+        outcomes = run_pair(pair, options, not args.only_gmds, args.blas_threads, args.source_share)
         rows.append((pair, outcomes))
         text = "  ".join(progress(m, outcomes[m]) for m in methods)
         print(f"{pair.label:18s} {pair.source.stem:22s} -> {pair.target.stem:14s} {text}", flush=True)
-        write_table(rows, methods, out, command, options, blas)
+        write_table(rows, methods, out, command, options, blas, args.source_share)
     print(f"written to {out}", flush=True)
     return 0
 
