@@ -36,7 +36,7 @@ from .partial import boundary_weights, coarse_away_from_cuts, consistency_weight
 from .partial_target import iter_onto_partial_target
 from .problem import GMDSProblem, IterationReport
 from .quality import ADVICE, DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
-from .second_start import MapScore, better_map, iter_signature_map, preference_keys, score_map
+from .second_start import MapScore, better_layout, better_map, iter_signature_map, preference_keys, score_map
 from .signature_check import SignatureCheck
 
 __all__ = ["GMDSOptions", "GMDSProblem", "IterationReport", "iter_match", "match"]
@@ -436,10 +436,10 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_
     target, n_levels = problem.target, levels.n_levels
 
     scores = [_map_score(levels, check, dense), _map_score(levels, check, other)]
-    kept = better_map(scores, SEED_SLACK)
+    kept = better_layout(scores, SEED_SLACK)
     yield IterationReport("refine", n_levels, n_levels, message=(
-        f"kept the {('GMDS', 'signatures')[kept]} map (signature gap x distortion "
-        f"{scores[0].gap * scores[0].distortion:.4f} against {scores[1].gap * scores[1].distortion:.4f}, "
+        f"kept the {('GMDS', 'signatures')[kept]} map (signature gap {scores[0].gap:.4f} against "
+        f"{scores[1].gap:.4f}, distortion {scores[0].distortion:.4f} against {scores[1].distortion:.4f}, "
         f"orientation {scores[0].orientation:+.2f} against {scores[1].orientation:+.2f})"))
     if kept == 0:
         return dense, final, orientation

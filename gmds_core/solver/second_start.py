@@ -11,7 +11,9 @@ Both dense maps are scored and the better one kept:
 2. otherwise the lower product of the signature gap (local shape carried onto like shape) and
    the relative distortion (geodesics kept) wins: a map that is right in both senses is low in
    both, a front-to-back map keeps geodesics but not the signatures, a map with limbs swapped
-   matches the signatures of look-alike places but not the geodesics.
+   matches the signatures of look-alike places but not the geodesics. Between GMDS's map and
+   the signatures' (:func:`better_layout`) the product is divided by the square root of the
+   orientation agreement.
 
 On 40 faust_r pairs the rule kept the better of the two maps on every pair when it was written
 (mean error of the kept map 0.0206, of the better one 0.0205; GMDS alone 0.106, the functional map
@@ -25,6 +27,8 @@ from __future__ import annotations
 from collections.abc import Generator
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..geodesics.oracle import GeodesicOracle
 from ..mesh import TriMesh
 from ..spectral.functional_map import FunctionalMapOptions, oriented_functional_map, point_map
@@ -34,7 +38,7 @@ from ..typed import FloatArray, IndexArray
 from .quality import assess_match
 from .signature_check import SignatureCheck
 
-__all__ = ["MapScore", "better_map", "iter_signature_map", "preference_keys", "score_map"]
+__all__ = ["MapScore", "better_layout", "better_map", "iter_signature_map", "preference_keys", "score_map"]
 
 #: basis sizes up to which the signatures' map is refined by a search over the whole target
 #: (:attr:`~gmds_core.spectral.refine.RefineOptions.global_modes`): its point map is wrong in
@@ -131,6 +135,27 @@ def preference_keys(seed_offsets, orientations, scores, seed_slack: float = floa
 
 def better_map(scores: list[MapScore], seed_slack: float = float("inf")) -> int:
     """Index of the map to keep (:func:`preference_keys`, scored by the gap times the distortion)."""
-    keys = preference_keys([s.seed_offset for s in scores], [s.orientation for s in scores],
-                           [s.gap * s.distortion for s in scores], seed_slack)
+    return _lowest(scores, [s.gap * s.distortion for s in scores], seed_slack)
+
+
+def better_layout(scores: list[MapScore], seed_slack: float = float("inf")) -> int:
+    """Index of the map to keep of GMDS's and the signatures' maps: as :func:`better_map`, the product
+    divided by the square root of the orientation agreement.
+
+    GMDS's finished map minimized the distortion and the signatures' map did not, so a body GMDS
+    turned round (a near isometry) still had a distortion 6-9 % under the right map's, and kept
+    its place on the gap x distortion when the gaps were 3 % apart (faust_r 026 -> 050 with the
+    source at 2,000 vertices: 0.531 against 0.0295 off), while its orientation agreement was lower
+    (+0.47 against +0.62). Recorded on 140 cases (40 faust_r pairs whole, 40 with the source
+    decimated, 40 partial sources, the 19 cat and horse poses, lion -> cat; docs/accuracy.md), the
+    two maps' true errors under this rule: wrong maps kept 8 -> 7, horse-10 0.0117 -> 0.0086, none
+    worse by more than 0.0014. With the orientation agreement itself as the divisor, or with the
+    distortion counted only above a tolerance instead, right maps were lost (faust_r 042 -> 069 0.021 -> 0.040; a hole in
+    019 -> 048 0.020 -> 0.19).
+    """
+    return _lowest(scores, [s.gap * s.distortion / np.sqrt(max(s.orientation, 1e-3)) for s in scores], seed_slack)
+
+
+def _lowest(scores: list[MapScore], weighed: list[float], seed_slack: float) -> int:
+    keys = preference_keys([s.seed_offset for s in scores], [s.orientation for s in scores], weighed, seed_slack)
     return min(range(len(keys)), key=keys.__getitem__)

@@ -9,7 +9,7 @@ from gmds_core import GeodesicOracle, GMDSOptions, TriMesh
 from gmds_core.generators import drain
 from gmds_core.solver.evaluation import geodesic_errors
 from gmds_core.solver.gmds import GMDSProblem, iter_match
-from gmds_core.solver.second_start import MapScore, better_map, iter_signature_map
+from gmds_core.solver.second_start import MapScore, better_layout, better_map, iter_signature_map
 from gmds_core.spectral.functional_map import _commuting_normal_matrix, _weighted_products
 
 from ..conftest import faust_mesh, faust_template, needs_data
@@ -36,6 +36,22 @@ def test_a_right_map_beats_a_mirror_image_and_then_the_lower_gap_times_distortio
     assert better_map([right, front_to_back]) == 0
     assert better_map([limbs_swapped, right]) == 1
     assert better_map([right, MapScore(0.29, 0.25, 0.05)]) == 0  # under half the best orientation
+
+
+def test_between_layouts_a_turned_map_loses_though_gmds_lowered_its_distortion():
+    """Scores measured on faust_r pairs: 026 -> 050 with the source at 2,000 vertices, GMDS's map
+    turned round (0.531 off) with the lower distortion against the right signatures' map (0.0295);
+    019 -> 048 with a hole, GMDS right (0.020) against a signatures' map 0.19 off."""
+    turned = MapScore(gap=0.4383, orientation=0.47, distortion=0.0433)
+    right = MapScore(gap=0.4261, orientation=0.62, distortion=0.0471)
+    assert better_map([turned, right]) == 0  # the product alone keeps the turned map
+    assert better_layout([turned, right]) == 1
+    gmds_right = MapScore(gap=0.5025, orientation=0.58, distortion=0.0884)
+    off = MapScore(gap=0.4911, orientation=0.39, distortion=0.1003)
+    assert better_layout([gmds_right, off]) == 0
+    limbs_swapped = MapScore(gap=0.40, orientation=0.6, distortion=0.0433 * 2.0)
+    assert better_layout([turned, limbs_swapped]) == 0
+    assert better_layout([right, MapScore(0.2, 0.2, 0.04)]) == 0  # the orientation rule comes first
 
 
 @needs_data
