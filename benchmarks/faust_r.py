@@ -42,7 +42,6 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 from threadpoolctl import threadpool_info, threadpool_limits
 
 from gmds_core import Correspondence, GeodesicOracle, GMDSOptions, SurfacePoints, TriMesh, match, read_mesh
@@ -196,11 +195,12 @@ def run_zoomout(source: TriMesh, target: TriMesh) -> tuple[SurfacePoints, float]
 
 def decimated_source(source: TriMesh, truth: GroundTruth, share: float) -> tuple[TriMesh, GroundTruth]:
     """The source decimated to ``share`` of its vertices, and the truth on the copy's nearest vertices."""
-    copy = decimated_copy(source, round(share * source.n_vertices)).coarse
-    if copy is source:
-        raise SystemExit(f"--source-share {share}: {source.name} could not be decimated; give a share below 0.5")
-    nearest = cKDTree(copy.vertices).query(source.vertices[truth.source_vertices])[1]
-    return copy, replace(truth, source_vertices=nearest.astype(np.int64), description=f"{truth.description} (decimated)")
+    copy = decimated_copy(source, round(share * source.n_vertices))
+    if copy.coarse is source:  # main() keeps the share under decimated_copy's ratio: triangles of no area
+        raise SystemExit(f"--source-share {share}: decimating {source.name} left triangles of no area; "
+                         "try another share")
+    return copy.coarse, replace(truth, source_vertices=copy.to_coarse(truth.source_vertices),
+                                description=f"{truth.description} (decimated)")
 
 
 def run_pair(pair: Pair, options: GMDSOptions, peer: bool, blas_threads: int | None,

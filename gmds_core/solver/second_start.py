@@ -149,9 +149,9 @@ def better_layout(scores: list[MapScore], seed_slack: float = float("inf")) -> i
     (+0.47 against +0.62). Recorded on 140 cases (40 faust_r pairs whole, 40 with the source
     decimated, 40 partial sources, the 19 cat and horse poses, lion -> cat; docs/accuracy.md), the
     two maps' true errors under this rule: wrong maps kept 8 -> 7, horse-10 0.0117 -> 0.0086, none
-    worse by more than 0.0014. With the orientation agreement itself as the divisor, or with the
-    distortion counted only above a tolerance instead, right maps were lost (faust_r 042 -> 069 0.021 -> 0.040; a hole in
-    019 -> 048 0.020 -> 0.19).
+    worse by more than 0.0014. Other rules lost right maps: the orientation agreement itself as the
+    divisor (faust_r 042 -> 069 0.021 -> 0.040), the distortion counted only above 25 % over the
+    lower one (019 -> 048 with a hole 0.020 -> 0.19).
     """
     return _lowest(scores, [s.gap * s.distortion / np.sqrt(max(s.orientation, 1e-3)) for s in scores], seed_slack)
 
