@@ -21,7 +21,7 @@ from ..geodesics.sampling import farthest_point_sampling, level_sizes
 from ..mesh import TriMesh
 from ..spectral.laplacian import commute_time_embedding, prefetch_eigenpairs
 from ..spectral.refine import RefineOptions, iter_refine
-from ..spectral.signatures import SIGNATURE_MODES
+from ..spectral.signatures import signature_modes
 from ..surface_points import SurfacePoints
 from ..typed import BoolArray, IndexArray
 from .correspondence import Correspondence, LevelRecord
@@ -159,7 +159,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     # one eigen-solve per mesh for all that use the Laplacian modes: smaller counts are its leading part
     commute_time = problem.source_mask is None and options.uses_commute_time
     counts = [options.commute_modes + 1] if commute_time else []
-    counts += [SIGNATURE_MODES] if options.signature_probe > 0 else []
+    counts += [signature_modes(problem.source, target)] if options.signature_probe > 0 else []
     counts += [RefineOptions().last_modes] if options.dense and options.refine else []
     if counts:
         yield IterationReport("geodesics", message="Laplacian modes of both meshes")

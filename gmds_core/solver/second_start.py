@@ -33,6 +33,7 @@ from ..geodesics.oracle import GeodesicOracle
 from ..mesh import TriMesh
 from ..spectral.functional_map import FunctionalMapOptions, oriented_functional_map, point_map
 from ..spectral.refine import RefineOptions, RefineReport, iter_refine, spectral_bases
+from ..spectral.signatures import signature_modes
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray, IndexArray
 from .quality import assess_match
@@ -57,7 +58,7 @@ def iter_signature_map(source: TriMesh, target: TriMesh,
     """
     options = options or FunctionalMapOptions()
     c = oriented_functional_map(source, target, options)
-    modes = min(options.signature_modes, source.n_vertices - 1, target.n_vertices - 1)
+    modes = signature_modes(source, target, options.signature_modes)
     phi_s, phi_t = spectral_bases(source, target, modes)
     start = SurfacePoints.from_vertices(target, point_map(c, phi_s, phi_t))
     return (yield from iter_refine(source, target, start, RefineOptions(global_modes=GLOBAL_MODES)))

@@ -21,7 +21,7 @@ from ..generators import drain
 from ..geodesics.oracle import GeodesicOracle
 from ..mesh import TriMesh, vertex_normals
 from ..spectral.refine import basis_sizes, spectral_bases, two_rings, zoomout
-from ..spectral.signatures import SIGNATURE_MODES, wave_kernel_signature
+from ..spectral.signatures import SIGNATURE_MODES, signature_modes, wave_kernel_signature
 from ..surface_points import SurfacePoints, carry_values
 from ..typed import FloatArray, IndexArray
 from .dense_map import dense_map
@@ -39,7 +39,7 @@ class SignatureCheck:
     probe : (p,) int
         Source vertices the maps are spread to and scored at.
     modes : int
-        Eigenpairs of the signatures (those of the refinement, so they are computed once).
+        Eigenpairs of the signatures at most (:func:`~gmds_core.spectral.signatures.signature_modes`).
     zoomout_modes : tuple of int
         First and last basis size of the short ZoomOut, in steps of 5.
     """
@@ -50,7 +50,7 @@ class SignatureCheck:
     def __init__(self, source: TriMesh, target: TriMesh, probe: IndexArray, modes: int = SIGNATURE_MODES,
                  zoomout_modes: tuple[int, int] = (10, 40)) -> None:
         self.source, self.target, self.probe = source, target, np.asarray(probe, dtype=np.int64)
-        modes = min(modes, source.n_vertices - 1, target.n_vertices - 1)
+        modes = signature_modes(source, target, modes)
         self._signature_s = wave_kernel_signature(source, modes)[self.probe]
         self._signature_t = wave_kernel_signature(target, modes)
         last = min(zoomout_modes[1], modes)

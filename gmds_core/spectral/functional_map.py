@@ -26,7 +26,7 @@ from ..mesh import TriMesh
 from ..typed import FloatArray, IndexArray
 from .laplacian import laplacian_eigenpairs
 from .refine import nearest_rows, spectral_bases
-from .signatures import SIGNATURE_MODES, wave_kernel_signature
+from .signatures import SIGNATURE_MODES, signature_modes, wave_kernel_signature
 
 __all__ = ["FunctionalMapOptions", "oriented_functional_map", "point_map"]
 
@@ -40,7 +40,8 @@ class FunctionalMapOptions:
     modes : int
         Size ``k`` of the functional map.
     signature_modes : int
-        Eigenpairs the signatures are computed from (those of the refinement, computed once).
+        Eigenpairs the signatures are computed from, at most
+        (:func:`~gmds_core.spectral.signatures.signature_modes`).
     energies : int
         Wave kernel energies: one descriptor each.
     energy_width : float
@@ -112,7 +113,7 @@ def oriented_functional_map(source: TriMesh, target: TriMesh,
         ``C`` with ``phi_s[:, :k] @ C ~ phi_t[image, :k]`` (unit-area eigenfunctions).
     """
     options = options or FunctionalMapOptions()
-    modes = min(options.signature_modes, source.n_vertices - 1, target.n_vertices - 1)
+    modes = signature_modes(source, target, options.signature_modes)
     k = min(options.modes, modes)
     phi_s, phi_t = spectral_bases(source, target, modes)
     ops_s, ops_t = (

@@ -8,10 +8,30 @@ from ..mesh import TriMesh
 from ..typed import FloatArray
 from .laplacian import laplacian_eigenpairs
 
-__all__ = ["SIGNATURE_MODES", "wave_kernel_signature"]
+__all__ = ["SIGNATURE_MODES", "signature_modes", "wave_kernel_signature"]
 
-#: Laplacian eigenpairs the wave kernel signatures are computed from
+#: Laplacian eigenpairs the wave kernel signatures are computed from, at most
 SIGNATURE_MODES = 120
+#: bound on k (1/n_coarser - 1/n_finer) for the k signature modes of a pair of n_coarser and n_finer vertices
+RESOLUTION_MISMATCH = 0.015
+#: signature modes, at least (fewer only on meshes with fewer vertices)
+MIN_SIGNATURE_MODES = 30
+
+
+def signature_modes(source: TriMesh, target: TriMesh, cap: int = SIGNATURE_MODES) -> int:
+    """Eigenpairs the signatures of a pair are computed from: those both meshes resolve alike.
+
+    The relative error of the k-th eigenvalue of a mesh of n vertices grows as k / n, and the
+    signatures of the two meshes of a pair differ by the difference of their errors: a scan
+    against its own copy at 2,000 of its 5,000 vertices had a signature gap of 0.18 with 120 modes
+    (a body turned round: 1.7), 0.07 with 50. So ``k (1/n_coarser - 1/n_finer)`` is held under
+    :data:`RESOLUTION_MISMATCH` (50 modes for that copy); meshes of one resolution, a source with
+    a part cut off included, keep ``cap``.
+    """
+    coarser, finer = sorted((source.n_vertices, target.n_vertices))
+    mismatch = 1.0 / coarser - 1.0 / finer
+    resolved = RESOLUTION_MISMATCH / mismatch if mismatch > 0 else np.inf
+    return min(round(min(cap, max(MIN_SIGNATURE_MODES, resolved))), coarser - 1)
 
 
 def wave_kernel_signature(mesh: TriMesh, modes: int = SIGNATURE_MODES, energies: int = 32,

@@ -10,9 +10,12 @@ from gmds_core.geodesics.oracle import GeodesicOracle
 from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.mesh import TriMesh, vertex_normals
 from gmds_core.shapes import humanoid, icosphere
+from gmds_core.solver.decimated import decimated_copy
 from gmds_core.solver.signature_check import SignatureCheck
-from gmds_core.spectral.signatures import wave_kernel_signature
+from gmds_core.spectral.signatures import SIGNATURE_MODES, signature_modes, wave_kernel_signature
 from gmds_core.surface_points import SurfacePoints
+
+from ..conftest import faust_mesh, needs_data
 
 
 @pytest.fixture(scope="module")
@@ -24,6 +27,27 @@ def test_signatures_do_not_change_with_the_size_of_the_mesh(poses):
     mesh = poses[0]
     scaled = TriMesh(mesh.vertices * 250.0, mesh.faces)
     assert np.allclose(wave_kernel_signature(mesh, 40), wave_kernel_signature(scaled, 40), atol=1e-6)
+
+
+@needs_data
+def test_a_coarser_copy_of_a_scan_keeps_its_signatures_with_the_modes_it_resolves():
+    """A faust_r scan against its own copy at 2,000 of its 5,000 vertices, through the nearest vertex."""
+    scan = faust_mesh("tr_reg_002")
+    copy = decimated_copy(scan, 2000).coarse
+    tree = cKDTree(scan.vertices)
+    right = tree.query(copy.vertices)[1]
+    middle = scan.vertices.mean(axis=0)
+    turned = tree.query((copy.vertices - middle) * np.array([-1.0, 1.0, -1.0]) + middle)[1]  # front onto back
+    modes = signature_modes(copy, scan)
+    assert signature_modes(scan, scan) == SIGNATURE_MODES and modes < SIGNATURE_MODES / 2
+
+    def gap(modes, image):
+        difference = wave_kernel_signature(copy, modes) - wave_kernel_signature(scan, modes)[image]
+        return np.average(np.sum(difference**2, axis=1), weights=copy.vertex_areas)
+
+    # with every mode of the finer scan the copy looks unlike itself (measured 0.18, the turned body 1.7)
+    assert gap(modes, right) < 0.5 * gap(SIGNATURE_MODES, right)
+    assert gap(modes, right) < 0.05 * gap(modes, turned)
 
 
 def test_vertex_normals_point_outwards_on_a_sphere():
