@@ -23,11 +23,21 @@ from ..geodesics.heat_method import stiffness_matrix
 from ..mesh import TriMesh
 from ..typed import FloatArray
 
-__all__ = ["commute_time_embedding", "laplacian_eigenpairs", "prefetch_eigenpairs"]
+__all__ = ["commute_time_embedding", "laplacian_eigenpairs", "prefetch_eigenpairs", "resolution_mismatch"]
 
 _CACHE: weakref.WeakKeyDictionary[TriMesh, dict[int, FloatArray]] = weakref.WeakKeyDictionary()
 _LOCK = threading.Lock()
 _DENSE_UP_TO = 600
+
+
+def resolution_mismatch(source: TriMesh, target: TriMesh) -> float:
+    """``1 / n_coarser - 1 / n_finer`` for meshes of n vertices: 0 for two of one resolution.
+
+    The relative error of a mesh's k-th eigenvalue grows as k / n, so the eigenpairs of two
+    meshes of one surface part by about k times this (see its uses).
+    """
+    coarser, finer = sorted((source.n_vertices, target.n_vertices))
+    return 1.0 / coarser - 1.0 / finer
 
 
 _EIGEN_CACHE: weakref.WeakKeyDictionary[TriMesh, dict[int, tuple[FloatArray, FloatArray]]] = weakref.WeakKeyDictionary()

@@ -28,7 +28,7 @@ from ..generators import drain
 from ..mesh import TriMesh
 from ..surface_points import SurfacePoints, carry_values
 from ..typed import BoolArray, FloatArray
-from .laplacian import laplacian_eigenpairs
+from .laplacian import laplacian_eigenpairs, resolution_mismatch
 
 __all__ = ["RefineOptions", "RefineReport", "iter_refine", "nearest_on_fans", "nearest_rows", "refine_map"]
 
@@ -47,6 +47,10 @@ MASKED_WEIGHT = 0.25
 #: ``|log(lambda_k(source) / lambda_k(target))|`` above which the bases no longer correspond
 SPECTRUM_WINDOW = 30
 SPECTRUM_TOLERANCE = 0.06
+#: between meshes of other resolutions the tolerance at mode k grows by this times k times their
+#: :func:`~gmds_core.spectral.laplacian.resolution_mismatch`: a faust_r scan and its own copy at
+#: 1,000 or 2,000 vertices part by a median log ratio of 1.2-1.4 times that at modes 30-150
+RESOLUTION_DRIFT = 1.5
 #: query-row pairs up to which :func:`nearest_rows` compares all of them (about 10k x 10k)
 BRUTE_FORCE_PAIRS = 10**8
 #: distances held at once by :func:`nearest_rows` (8 MB)
@@ -267,7 +271,7 @@ def zoomout(
     return vertices, c
 
 
-def agreeing_modes(values_s: FloatArray, values_t: FloatArray, first: int, last: int) -> int:
+def agreeing_modes(values_s: FloatArray, values_t: FloatArray, first: int, last: int, mismatch: float = 0.0) -> int:
     """The basis size up to which the two surfaces' spectra agree.
 
     Isometric surfaces of one area have one spectrum; where two surfaces differ in shape their
@@ -276,7 +280,10 @@ def agreeing_modes(values_s: FloatArray, values_t: FloatArray, first: int, last:
     (median of ``|log|`` of the ratio of the unit-area eigenvalues): at most 0.027 on the sumner
     poses and the faces, up to 0.041 between two faust_r people of different build, and 0.087
     from lion to cat, whose first window over :data:`SPECTRUM_TOLERANCE` starts at mode 52.
-    lion -> cat refined over 60 modes: 0.0221 error, over 150: 0.0259.
+    lion -> cat refined over 60 modes: 0.0221 error, over 150: 0.0259. Meshes of other
+    resolutions part too, the coarser one's eigenvalues off by about k / n: the tolerance grows by
+    :data:`RESOLUTION_DRIFT` k ``mismatch`` (faust_r sources at 1,000 vertices stopped at 32-71 modes
+    without it).
 
     Parameters
     ----------
@@ -284,6 +291,8 @@ def agreeing_modes(values_s: FloatArray, values_t: FloatArray, first: int, last:
         Ascending eigenvalues of the unit-area surfaces (``lambda * area``).
     first, last : int
         The smallest and the largest basis size asked for.
+    mismatch : float
+        The meshes' :func:`~gmds_core.spectral.laplacian.resolution_mismatch`.
 
     Returns
     -------
@@ -292,7 +301,8 @@ def agreeing_modes(values_s: FloatArray, values_t: FloatArray, first: int, last:
     """
     ratio = np.abs(np.log(np.maximum(values_s[1:last], 1e-12) / np.maximum(values_t[1:last], 1e-12)))
     for start in range(max(first - 1, 0), len(ratio) - SPECTRUM_WINDOW + 1):  # ratio[i] is mode i + 1
-        if np.median(ratio[start:start + SPECTRUM_WINDOW]) > SPECTRUM_TOLERANCE:
+        middle = start + 1 + SPECTRUM_WINDOW / 2
+        if np.median(ratio[start:start + SPECTRUM_WINDOW]) > SPECTRUM_TOLERANCE + RESOLUTION_DRIFT * middle * mismatch:
             return max(first, start + 1)
     return last
 
@@ -340,7 +350,8 @@ def iter_refine(
                    target.n_vertices // MIN_VERTICES_PER_MODE), 2)
     # no higher than where the two spectra part: there the bases no longer correspond
     last = agreeing_modes(laplacian_eigenpairs(source, last)[0] * source.area,
-                          laplacian_eigenpairs(target, last)[0] * target.area, options.first_modes, last)
+                          laplacian_eigenpairs(target, last)[0] * target.area, options.first_modes, last,
+                          resolution_mismatch(source, target))
     phi_s, phi_t = spectral_bases(source, target, last)
     sizes = basis_sizes(options.first_modes, last, options.step)
     weights = source.vertex_areas * np.where(fitted, 1.0, MASKED_WEIGHT)

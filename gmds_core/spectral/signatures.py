@@ -6,13 +6,13 @@ import numpy as np
 
 from ..mesh import TriMesh
 from ..typed import FloatArray
-from .laplacian import laplacian_eigenpairs
+from .laplacian import laplacian_eigenpairs, resolution_mismatch
 
 __all__ = ["SIGNATURE_MODES", "signature_modes", "wave_kernel_signature"]
 
 #: Laplacian eigenpairs the wave kernel signatures are computed from, at most
 SIGNATURE_MODES = 120
-#: bound on k (1/n_coarser - 1/n_finer) for the k signature modes of a pair of n_coarser and n_finer vertices
+#: bound on k times the pair's :func:`~gmds_core.spectral.laplacian.resolution_mismatch` for its k signature modes
 RESOLUTION_MISMATCH = 0.015
 #: signature modes, at least (fewer only on meshes with fewer vertices)
 MIN_SIGNATURE_MODES = 30
@@ -28,10 +28,9 @@ def signature_modes(source: TriMesh, target: TriMesh, cap: int = SIGNATURE_MODES
     :data:`RESOLUTION_MISMATCH` (50 modes for that copy); meshes of one resolution, a source with
     a part cut off included, keep ``cap``.
     """
-    coarser, finer = sorted((source.n_vertices, target.n_vertices))
-    mismatch = 1.0 / coarser - 1.0 / finer
+    mismatch = resolution_mismatch(source, target)
     resolved = RESOLUTION_MISMATCH / mismatch if mismatch > 0 else np.inf
-    return min(round(min(cap, max(MIN_SIGNATURE_MODES, resolved))), coarser - 1)
+    return min(round(min(cap, max(MIN_SIGNATURE_MODES, resolved))), source.n_vertices - 1, target.n_vertices - 1)
 
 
 def wave_kernel_signature(mesh: TriMesh, modes: int = SIGNATURE_MODES, energies: int = 32,

@@ -12,7 +12,8 @@ from gmds_core.spectral import refine
 from gmds_core.mesh import TriMesh
 from gmds_core.shapes import humanoid
 from gmds_core.solver.evaluation import geodesic_errors
-from gmds_core.spectral.laplacian import laplacian_eigenpairs
+from gmds_core.solver.decimated import decimated_copy
+from gmds_core.spectral.laplacian import laplacian_eigenpairs, resolution_mismatch
 from gmds_core.spectral.refine import (
     SPECTRUM_WINDOW,
     RefineOptions,
@@ -26,7 +27,7 @@ from gmds_core.spectral.refine import (
 )
 from gmds_core.surface_points import SurfacePoints
 
-from ..conftest import DATA, needs_data
+from ..conftest import DATA, faust_mesh, needs_data
 
 
 @pytest.fixture(scope="module")
@@ -160,6 +161,18 @@ def test_the_basis_stops_where_the_two_spectra_part():
     parted = weyl * np.where(modes < 60, 1.0, 1.2)
     assert agreeing_modes(weyl, parted, 20, 150) == pytest.approx(60, abs=SPECTRUM_WINDOW // 2 + 1)
     assert agreeing_modes(weyl, weyl * 1.5, 20, 150) == 20  # never below the first size
+
+
+@needs_data
+def test_a_coarser_copy_of_a_scan_keeps_the_whole_basis():
+    """tr_reg_002 against its own copy at 1,000 of its 5,000 vertices: one surface, other resolutions."""
+    scan = faust_mesh("tr_reg_002")
+    copy = decimated_copy(scan, 1000).coarse
+    values_s, values_t = (laplacian_eigenpairs(mesh, 150)[0] * mesh.area for mesh in (copy, scan))
+    # the coarser mesh's eigenvalues drift as k / n: compared as of one resolution they part early
+    assert agreeing_modes(values_s, values_t, 20, 150) < 100
+    assert agreeing_modes(values_s, values_t, 20, 150, resolution_mismatch(copy, scan)) == 150
+    assert resolution_mismatch(scan, scan) == 0.0
 
 
 def test_a_scaled_copy_has_the_same_spectrum_and_the_whole_basis(figure_pair):
