@@ -4,7 +4,7 @@ Usage::
 
     .venv/bin/python benchmarks/faust_r.py [--faust 40 | --pairs 0,20,40] [--sumner] [--faces]
         [--only-gmds | --no-peer] [--option NAME=VALUE ...] [--source-share 0.4]
-        [--out docs/faust_r_benchmark.md]
+        [--target-share 0.4] [--out docs/faust_r_benchmark.md]
 
 In one process, for every pair: our automatic match ``gmds_core.match(source, target, dense=True)``
 (default options unless overridden) and pyFM (PyPI ``pyfmaps``, ``pip install -e ".[bench]"``)
@@ -20,7 +20,8 @@ With ``--source-share`` each source is first decimated to that share of its vert
 error decimation, :func:`gmds_core.solver.decimated.decimated_copy`): a pair of other resolutions
 and triangulations, as scans meshed apart come; each true pair's source vertex becomes the copy's
 vertex nearest it, so the errors include the copy's own offset from the scan (under half an edge
-of the copy).
+of the copy). ``--target-share`` decimates the targets instead (or as well): the true images and
+their mirrors become the copy's nearest vertices.
 
 A method that fails on a pair (pyFM assumes closed manifold meshes) is recorded as failed with the
 first line of its exception. On a busy machine OpenBLAS's spinning threads can slow pyFM's
@@ -53,7 +54,7 @@ from gmds_core.io.ground_truth import (
     read_template_truth,
     read_vertex_map,
 )
-from gmds_core.solver.decimated import decimated_copy
+from gmds_core.solver.decimated import DecimatedCopy, decimated_copy
 from gmds_core.solver.evaluation import ErrorReport, evaluate_truth
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
@@ -193,23 +194,38 @@ def run_zoomout(source: TriMesh, target: TriMesh) -> tuple[SurfacePoints, float]
     return SurfacePoints.from_vertices(target, p2p), seconds
 
 
+def decimated(mesh: TriMesh, share: float, flag: str) -> DecimatedCopy:
+    """``mesh`` decimated to ``share`` of its vertices (``flag`` names the option in the message)."""
+    copy = decimated_copy(mesh, round(share * mesh.n_vertices))
+    if copy.coarse is mesh:  # main() keeps the share under decimated_copy's ratio: triangles of no area
+        raise SystemExit(f"{flag} {share}: decimating {mesh.name} left triangles of no area; try another share")
+    return copy
+
+
 def decimated_source(source: TriMesh, truth: GroundTruth, share: float) -> tuple[TriMesh, GroundTruth]:
     """The source decimated to ``share`` of its vertices, and the truth on the copy's nearest vertices."""
-    copy = decimated_copy(source, round(share * source.n_vertices))
-    if copy.coarse is source:  # main() keeps the share under decimated_copy's ratio: triangles of no area
-        raise SystemExit(f"--source-share {share}: decimating {source.name} left triangles of no area; "
-                         "try another share")
+    copy = decimated(source, share, "--source-share")
     return copy.coarse, replace(truth, source_vertices=copy.to_coarse(truth.source_vertices),
-                                description=f"{truth.description} (decimated)")
+                                description=f"{truth.description} (source decimated)")
+
+
+def decimated_target(target: TriMesh, truth: GroundTruth, share: float) -> tuple[TriMesh, GroundTruth]:
+    """The target decimated to ``share`` of its vertices, the true images (and mirrors) on its nearest vertices."""
+    copy = decimated(target, share, "--target-share")
+    mirror = None if truth.target_mirror is None else copy.to_coarse(truth.target_mirror)
+    return copy.coarse, replace(truth, target_vertices=copy.to_coarse(truth.target_vertices), target_mirror=mirror,
+                                description=f"{truth.description} (target decimated)")
 
 
 def run_pair(pair: Pair, options: GMDSOptions, peer: bool, blas_threads: int | None,
-             source_share: float | None = None) -> dict[str, Outcome]:
+             source_share: float | None = None, target_share: float | None = None) -> dict[str, Outcome]:
     """Both methods on one pair, scored on one target oracle (built after the timed matches)."""
     source, target = read_mesh(pair.source), read_mesh(pair.target)
     truth = pair.read_truth(source, target)
     if source_share is not None:
         source, truth = decimated_source(source, truth, source_share)
+    if target_share is not None:
+        target, truth = decimated_target(target, truth, target_share)
     runners = {"GMDS": lambda: run_gmds(source, target, options)}
     if peer:
         runners["ZoomOut"] = lambda: run_zoomout(source, target)
@@ -278,7 +294,7 @@ def blas_setting(blas_threads: int | None) -> str:
 
 
 def write_table(rows, methods: list[str], out: Path, command: str, options: GMDSOptions, blas: str,
-                source_share: float | None = None) -> None:
+                source_share: float | None = None, target_share: float | None = None) -> None:
     """The Markdown report, written atomically."""
     try:
         peer = f"pyfmaps {metadata.version('pyfmaps')}"
@@ -300,6 +316,8 @@ def write_table(rows, methods: list[str], out: Path, command: str, options: GMDS
         "",
         *([f"Every source decimated to {source_share:g} of its vertices before both matches (--source-share); "
            "each true pair's source vertex is the copy's vertex nearest it.", ""] if source_share else []),
+        *([f"Every target decimated to {target_share:g} of its vertices before both matches (--target-share); "
+           "each true image (and its mirror) is the copy's vertex nearest it.", ""] if target_share else []),
         "Errors: geodesic distance on the target from each mapped point to its true image over the square root of "
         "the target's area, averaged over the 5,000 template points (faust_r, `.vts`) or over every source vertex "
         "(sumner, faces; both methods through their map of every source vertex). *Symmetric*: per point the "
@@ -333,10 +351,13 @@ def main(argv: list[str] | None = None) -> int:
                         help="limit BLAS to N threads for both methods (default: the library's own)")
     parser.add_argument("--source-share", type=float, metavar="S",
                         help="decimate every source to this share of its vertices (0 < S < 0.5) before matching")
+    parser.add_argument("--target-share", type=float, metavar="S",
+                        help="decimate every target to this share of its vertices (0 < S < 0.5) before matching")
     parser.add_argument("--out", default="docs/faust_r_benchmark.md")
     args = parser.parse_args(argv)
-    if args.source_share is not None and not 0 < args.source_share < 0.5:
-        raise SystemExit(f"--source-share {args.source_share}: give a share between 0 and 0.5, e.g. 0.4")
+    for flag, share in (("--source-share", args.source_share), ("--target-share", args.target_share)):
+        if share is not None and not 0 < share < 0.5:
+            raise SystemExit(f"{flag} {share}: give a share between 0 and 0.5, e.g. 0.4")
     options = parse_options(args.option)
     if not args.only_gmds:
         try:
@@ -359,11 +380,12 @@ def main(argv: list[str] | None = None) -> int:
     out, rows = Path(args.out), []
     blas = blas_setting(args.blas_threads)
     for pair in pairs:
-        outcomes = run_pair(pair, options, not args.only_gmds, args.blas_threads, args.source_share)
+        outcomes = run_pair(pair, options, not args.only_gmds, args.blas_threads, args.source_share,
+                            args.target_share)
         rows.append((pair, outcomes))
         text = "  ".join(progress(m, outcomes[m]) for m in methods)
         print(f"{pair.label:18s} {pair.source.stem:22s} -> {pair.target.stem:14s} {text}", flush=True)
-        write_table(rows, methods, out, command, options, blas, args.source_share)
+        write_table(rows, methods, out, command, options, blas, args.source_share, args.target_share)
     print(f"written to {out}", flush=True)
     return 0
 
