@@ -288,9 +288,9 @@ def _solve(problem, options, source_oracle, target_oracle):
     final = records[-1]
     if dense is not None and rival and signature_map is not None:
         gmds_dense = dense
-        dense, final, orientation = yield from _second_start(levels, check, source_rows, size_ratio, dense, final,
-                                                              orientation, signature_map)
-        records[-1] = final
+        dense, records, orientation = yield from _second_start(levels, check, source_rows, dense_of, dense,
+                                                                records, orientation, signature_map)
+        final = records[-1]
         if dense is not gmds_dense:
             runner_up = float("inf")  # the layouts compared are not the map kept
     kept_seeds = 0.0
@@ -426,14 +426,15 @@ def _map_score(levels: LevelSolver, check: SignatureCheck, dense: SurfacePoints)
     return score_map(check, levels.d_source, levels.weights, levels.target_oracle, levels.samples, dense, offset)
 
 
-def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_ratio: float, dense: SurfacePoints,
-                  final: LevelRecord, orientation: float, other: SurfacePoints):
-    """The signatures' map against GMDS's (:mod:`~gmds_core.solver.second_start`); the kept map, record, orientation.
+def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, dense_of, dense: SurfacePoints,
+                  records: list[LevelRecord], orientation: float, other: SurfacePoints):
+    """The signatures' map against GMDS's (:mod:`~gmds_core.solver.second_start`); the kept map, records, orientation.
 
-    ``source_rows`` (N, M_s): source distances from the samples, in source units.
+    ``source_rows`` (N, M_s): source distances from the samples, in source units; ``dense_of``: a
+    generator returning the refined map of every vertex of a final record.
     """
-    problem, options, target_oracle, samples = levels.problem, levels.options, levels.target_oracle, levels.samples
-    target, n_levels = problem.target, levels.n_levels
+    problem, target_oracle, samples = levels.problem, levels.target_oracle, levels.samples
+    n_levels, final = levels.n_levels, records[-1]
 
     scores = [_map_score(levels, check, dense), _map_score(levels, check, other)]
     kept = better_layout(scores, SEED_SLACK)
@@ -441,19 +442,43 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_
         f"kept the {('GMDS', 'signatures')[kept]} map (signature gap {scores[0].gap:.4f} against "
         f"{scores[1].gap:.4f}, distortion {scores[0].distortion:.4f} against {scores[1].distortion:.4f}, "
         f"orientation {scores[0].orientation:+.2f} against {scores[1].orientation:+.2f})"))
-    if kept == 0:
-        return dense, final, orientation
-    # the signatures' map has the layout GMDS missed, not always GMDS's fit: a hand can sit on
-    # the other hand (faust_r 065 -> 068: 0.047). The last level's descent and region repair
-    # from its samples, then the map of every vertex again, kept if it scores better (0.012)
+
     n = len(samples)
     objective, geodesic = levels.objectives(n_levels, other.subset(samples), n)
-    polished = yield from levels.optimize(n_levels, other.subset(samples), n, "repair")
-    polished = yield from levels.repair(n_levels, polished, objective, geodesic)
-    polished_dense = dense_map(source_rows * size_ratio, target_oracle, polished.final,
-                               neighbours=options.neighbours)
-    polished_dense = yield from levels.refining(iter_refine(problem.source, target, polished_dense),
-                                                "refining the polished signatures' map")
+
+    def polish():
+        """The last level's descent and region repair from the signatures' map's samples; the record."""
+        polished = yield from levels.optimize(n_levels, other.subset(samples), n, "repair")
+        return (yield from levels.repair(n_levels, polished, objective, geodesic))
+
+    if kept == 0:
+        if not _layouts_apart(target_oracle, final.final, other.subset(samples)):
+            return dense, records, orientation
+        # GMDS may have turned the body round, a near isometry whose distortion can be under the
+        # right map's, while the signatures' map, rough in places, has the right layout. It is
+        # polished on the last level and, as a hypothesis of its own, finished from its coarse
+        # samples through every level; the better of GMDS's map and these two is kept. Each won
+        # where the other did not: faust_r 026 -> 050 onto a copy of 2,000 vertices 0.53 (GMDS)
+        # against 0.039 polished, 0.025 finished (kept); 019 -> 048 without an arm 0.31 against
+        # 0.023 polished (kept), 0.31 finished
+        polished = yield from polish()
+        finished = yield from levels.finish((yield from levels.probe(other.subset(samples[:levels.sizes[0]]))))
+        candidates = [records[:-1] + [polished], finished]
+        maps = [dense]
+        for candidate in candidates:
+            maps.append((yield from dense_of(candidate[-1])))
+        best = better_layout([scores[0]] + [_map_score(levels, check, m) for m in maps[1:]], SEED_SLACK)
+        if best == 0:
+            return dense, records, orientation
+        yield IterationReport("refine", n_levels, n_levels, message="kept the signatures' map "
+                              + ("polished", "finished")[best - 1] + " by GMDS: a layout GMDS's hypotheses missed")
+        chosen = candidates[best - 1]
+        return maps[best], chosen, orientation_agreement(problem.source, samples, source_rows, target_oracle,
+                                                         chosen[-1].final)
+    # the signatures' map has the layout GMDS missed, not always GMDS's fit: a hand can sit on
+    # the other hand (faust_r 065 -> 068: 0.047); polished, kept if it scores better (0.012)
+    polished = yield from polish()
+    polished_dense = yield from dense_of(polished)
     polished_score = _map_score(levels, check, polished_dense)
     if better_map([scores[1], polished_score], SEED_SLACK) == 1:
         yield IterationReport("refine", n_levels, n_levels, message=(
@@ -462,7 +487,8 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, size_
         other, final = polished_dense, polished
     else:
         final = levels.replaced(final, other.subset(samples), geodesic)
-    return other, final, orientation_agreement(problem.source, samples, source_rows, target_oracle, final.final)
+    return other, records[:-1] + [final], orientation_agreement(problem.source, samples, source_rows, target_oracle,
+                                                                 final.final)
 
 
 def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_coarse, w_coarse, options,

@@ -7,12 +7,13 @@ import pytest
 
 from gmds_core import GeodesicOracle, GMDSOptions, TriMesh
 from gmds_core.generators import drain
+from gmds_core.solver.decimated import decimated_copy
 from gmds_core.solver.evaluation import geodesic_errors
 from gmds_core.solver.gmds import GMDSProblem, iter_match
 from gmds_core.solver.second_start import MapScore, better_layout, better_map, iter_signature_map
 from gmds_core.spectral.functional_map import _commuting_normal_matrix, _weighted_products
 
-from ..conftest import faust_mesh, faust_template, needs_data
+from ..conftest import faust_mesh, faust_template, needs_data, run_steps
 
 
 def test_commuting_normal_matrix_is_the_commutator_energy(rng):
@@ -108,3 +109,21 @@ def test_a_match_that_gmds_alone_turned_front_to_back_comes_out_right_both_ways(
     assert corr.quality.orientation > 0.5 and not corr.quality.doubtful
     alone = iter_match(GMDSProblem(source, target), GMDSOptions(dense=True, second_start=False))
     assert error(drain(alone)) < 0.023
+
+
+@needs_data
+@pytest.mark.slow
+def test_a_body_gmds_turned_round_onto_a_coarser_scan_comes_right_from_the_signatures_map():
+    """faust_r 026 -> 050 with the target decimated to 2,000 vertices: GMDS finished the body
+    turned round (0.531 direct error at the template points, a lower distortion than the truth's)
+    and outscored the signatures' map as it came (0.045, partly wrong); that map finished through
+    every level as a hypothesis of its own scores better than both, measured 0.0252."""
+    source, scan = faust_mesh("tr_reg_026"), faust_mesh("tr_reg_050")
+    copy = decimated_copy(scan, 2000)
+    target = copy.coarse
+    oracle = GeodesicOracle(target, "fmm")
+    reports, corr = run_steps(iter_match(GMDSProblem(source, target), GMDSOptions(dense=True)))
+    assert any(r.message.startswith("kept the signatures' map finished by GMDS") for r in reports)
+    errors = geodesic_errors(oracle, corr.dense.subset(faust_template("tr_reg_026")),
+                             copy.to_coarse(faust_template("tr_reg_050")))
+    assert errors.mean() < 0.03
