@@ -435,14 +435,12 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, dense
     """
     problem, target_oracle, samples = levels.problem, levels.target_oracle, levels.samples
     n_levels, final = levels.n_levels, records[-1]
-
     scores = [_map_score(levels, check, dense), _map_score(levels, check, other)]
     kept = better_layout(scores, SEED_SLACK)
     yield IterationReport("refine", n_levels, n_levels, message=(
         f"kept the {('GMDS', 'signatures')[kept]} map (signature gap {scores[0].gap:.4f} against "
         f"{scores[1].gap:.4f}, distortion {scores[0].distortion:.4f} against {scores[1].distortion:.4f}, "
         f"orientation {scores[0].orientation:+.2f} against {scores[1].orientation:+.2f})"))
-
     n = len(samples)
     objective, geodesic = levels.objectives(n_levels, other.subset(samples), n)
 
@@ -450,23 +448,16 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, dense
         """The last level's descent and region repair from the signatures' map's samples; the record."""
         polished = yield from levels.optimize(n_levels, other.subset(samples), n, "repair")
         return (yield from levels.repair(n_levels, polished, objective, geodesic))
-
     if kept == 0:
         if not _layouts_apart(target_oracle, final.final, other.subset(samples)):
             return dense, records, orientation
-        # GMDS may have turned the body round, a near isometry whose distortion can be under the
-        # right map's, while the signatures' map, rough in places, has the right layout. It is
-        # polished on the last level and, as a hypothesis of its own, finished from its coarse
-        # samples through every level; the better of GMDS's map and these two is kept. Each won
-        # where the other did not: faust_r 026 -> 050 onto a copy of 2,000 vertices 0.53 (GMDS)
-        # against 0.039 polished, 0.025 finished (kept); 019 -> 048 without an arm 0.31 against
-        # 0.023 polished (kept), 0.31 finished
+        # GMDS may have turned the body round (a near isometry, its distortion under the truth's)
+        # where the signatures' map, rough in places, has the layout: polished, and finished from its
+        # coarse samples, each won where the other did not (docs/accuracy.md)
         polished = yield from polish()
         finished = yield from levels.finish((yield from levels.probe(other.subset(samples[:levels.sizes[0]]))))
         candidates = [records[:-1] + [polished], finished]
-        maps = [dense]
-        for candidate in candidates:
-            maps.append((yield from dense_of(candidate[-1])))
+        maps = [dense, (yield from dense_of(polished)), (yield from dense_of(finished[-1]))]
         best = better_layout([scores[0]] + [_map_score(levels, check, m) for m in maps[1:]], SEED_SLACK)
         if best == 0:
             return dense, records, orientation
