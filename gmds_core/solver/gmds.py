@@ -441,6 +441,8 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, dense
         f"kept the {('GMDS', 'signatures')[kept]} map (signature gap {scores[0].gap:.4f} against "
         f"{scores[1].gap:.4f}, distortion {scores[0].distortion:.4f} against {scores[1].distortion:.4f}, "
         f"orientation {scores[0].orientation:+.2f} against {scores[1].orientation:+.2f})"))
+    if kept == 0 and not _layouts_apart(target_oracle, final.final, other.subset(samples)):
+        return dense, records, orientation
     n = len(samples)
     objective, geodesic = levels.objectives(n_levels, other.subset(samples), n)
 
@@ -449,8 +451,6 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, dense
         polished = yield from levels.optimize(n_levels, other.subset(samples), n, "repair")
         return (yield from levels.repair(n_levels, polished, objective, geodesic))
     if kept == 0:
-        if not _layouts_apart(target_oracle, final.final, other.subset(samples)):
-            return dense, records, orientation
         # GMDS may have turned the body round (a near isometry, its distortion under the truth's)
         # where the signatures' map, rough in places, has the layout: polished, and finished from its
         # coarse samples, each won where the other did not (docs/accuracy.md)
