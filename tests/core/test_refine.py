@@ -6,6 +6,7 @@ import warnings
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from gmds_core import GeodesicOracle, match, read_mesh
 from gmds_core.spectral import refine
@@ -173,6 +174,29 @@ def test_a_coarser_copy_of_a_scan_keeps_the_whole_basis():
     assert agreeing_modes(values_s, values_t, 20, 150) < 100
     assert agreeing_modes(values_s, values_t, 20, 150, resolution_mismatch(copy, scan)) == 150
     assert resolution_mismatch(scan, scan) == 0.0
+
+
+def _on_vertices(points: SurfacePoints) -> np.ndarray:
+    """(n,) bool: which points sit on a corner of their triangle."""
+    return np.isclose(points.bary.max(axis=1), 1.0)
+
+
+def test_the_refined_map_is_on_vertices_between_meshes_of_one_resolution_and_inside_triangles_onto_coarser_ones(
+        figure_pair, rng):
+    """Between meshes of one resolution the spectral coordinates cannot place an image inside a
+    triangle better than its vertex (refined from the truth: 7 faces 0.0029 -> 0.0023 on vertices);
+    a target of a sixth of the source's vertices has its triangles' corners too far apart for that."""
+    source, target = figure_pair
+    noisy = SurfacePoints.from_vertices(target, _shifted_by_rings(target, 1, rng))
+    options = RefineOptions(last_modes=40)
+    assert not refine.coarser_target(source, target)
+    assert np.all(_on_vertices(refine_map(source, target, noisy, options)))
+    coarse = decimated_copy(target, target.n_vertices // 6).coarse
+    assert coarse.n_vertices < source.n_vertices / 2.5
+    assert refine.coarser_target(source, coarse) and not refine.coarser_target(coarse, source)
+    nearest = cKDTree(coarse.vertices).query(target.vertices[noisy.nearest_vertices(target)])[1]
+    inside = ~_on_vertices(refine_map(source, coarse, SurfacePoints.from_vertices(coarse, nearest), options))
+    assert inside.mean() > 0.5
 
 
 def test_a_scaled_copy_has_the_same_spectrum_and_the_whole_basis(figure_pair):
