@@ -63,7 +63,7 @@ class ParametersPanel(QWidget):
         self.refine = QCheckBox("refine the map of every vertex")
         self.refine.setToolTip(
             "After GMDS, refine the dense map in the Laplacian eigenbases (ZoomOut-style spectral "
-            "upsampling; inside triangles onto a coarser target); masked vertices keep their eq. (6) images"
+            "upsampling; on vertices unless the target is coarser); masked vertices keep their eq. (6) images"
         )
         form = QFormLayout(self)
         form.addRow("Samples", self.samples)

@@ -20,7 +20,7 @@ from ..geodesics.oracle import GeodesicOracle
 from ..geodesics.sampling import farthest_point_sampling, level_sizes
 from ..mesh import TriMesh
 from ..spectral.laplacian import commute_time_embedding, prefetch_eigenpairs
-from ..spectral.refine import RefineOptions, iter_refine
+from ..spectral.refine import RefineOptions, iter_refine, vertex_images
 from ..spectral.signatures import signature_modes
 from ..surface_points import SurfacePoints
 from ..typed import BoolArray, IndexArray
@@ -231,8 +231,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     # the automatic map whenever it agrees with them); then the orientation, then the score
     keys = preference_keys(offsets, agreements, scores, SEED_SLACK, prefer_orientation=options.prefer_orientation,
                            held_back=[seeded and index == len(starts) - 1 for index in range(len(starts))])
-    ranked = list(zip(keys, trials))
-    ranked.sort(key=lambda item: item[0])
+    ranked = sorted(zip(keys, trials), key=lambda item: item[0])
     ranked = [item for item in ranked if not item[0][0]]  # retries only among maps that keep the seeds
     records = list(ranked[0][1])
 
@@ -242,8 +241,7 @@ def _solve(problem, options, source_oracle, target_oracle):
         return records, orientation_agreement(problem.source, samples, source_rows, target_oracle, records[-1].final)
 
     records, orientation = yield from finish(records)
-    # the probed ranking misled once, it may again: the finished layouts are compared as for a
-    # source with parts missing (:func:`_best_of_layouts`)
+    # the probed ranking misled once, it may again: finished layouts compared (:func:`_best_of_layouts`)
     turned_over = options.prefer_orientation and orientation < DOUBTFUL_ORIENTATION
     # mirrored in whole or in part at the end although the hypothesis kept the orientation at 20
     # points: the next hypotheses are finished too, and the one keeping the orientation best is kept
@@ -293,6 +291,8 @@ def _solve(problem, options, source_oracle, target_oracle):
         final = records[-1]
         if dense is not gmds_dense:
             runner_up = float("inf")  # the layouts compared are not the map kept
+    if rival and dense is not None:
+        dense = vertex_images(problem.source, target, dense)  # chosen on its sub-vertex images
     kept_seeds = 0.0
     if seeded:
         seed_images = dense.subset(problem.seed_source) if dense is not None else dense_map(

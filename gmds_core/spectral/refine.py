@@ -8,8 +8,9 @@ source vertex to the target vertex nearest in the spectral coordinates), and k g
 modes at a time, so the low frequencies, which GMDS already has right, anchor the high ones.
 The nearest vertex is searched by descent from the current image, which only moves locally:
 small steps of k keep each move short enough for it (see :class:`RefineOptions`).
-Onto a coarser target the last point map is made sub-vertex: each source vertex goes to the
-nearest point of the target's triangles around its vertex in the spectral coordinates.
+The last point map is made sub-vertex: each source vertex goes to the nearest point of the
+target's triangles around its vertex in the spectral coordinates (kept onto a coarser target
+only, :func:`vertex_images`).
 
 Masked source vertices (a painted lip region) keep the map they came with: their images are
 fixed data of the fit, weighted :data:`MASKED_WEIGHT` of the others', and never searched.
@@ -30,7 +31,8 @@ from ..surface_points import SurfacePoints, carry_values
 from ..typed import BoolArray, FloatArray
 from .laplacian import laplacian_eigenpairs, resolution_mismatch
 
-__all__ = ["RefineOptions", "RefineReport", "iter_refine", "nearest_on_fans", "nearest_rows", "refine_map"]
+__all__ = ["RefineOptions", "RefineReport", "coarser_target", "iter_refine", "nearest_on_fans", "nearest_rows",
+           "refine_map", "vertex_images"]
 
 #: fewest fitted source (and target) vertices per eigenfunction of the basis
 MIN_VERTICES_PER_MODE = 5
@@ -51,8 +53,8 @@ SPECTRUM_TOLERANCE = 0.06
 #: :func:`~gmds_core.spectral.laplacian.resolution_mismatch`: a faust_r scan and its own copy at
 #: 1,000 or 2,000 vertices part by a median log ratio of 1.2-1.4 times that at modes 30-150
 RESOLUTION_DRIFT = 1.5
-#: a target whose unit-area edges are this many times the source's gets sub-vertex images
-#: (:attr:`RefineOptions.sub_vertex`): a source of twice its vertices or more
+#: a target whose unit-area edges are this many times the source's keeps sub-vertex images
+#: (:func:`vertex_images`): a source of about twice its vertices or more
 COARSER_EDGES = 1.4
 #: query-row pairs up to which :func:`nearest_rows` compares all of them (about 10k x 10k)
 BRUTE_FORCE_PAIRS = 10**8
@@ -79,14 +81,8 @@ class RefineOptions:
         inner products). Off by default: on faust_r pairs the plain least-squares map of
         ZoomOut ended lower (062 -> 066: 0.0144 against 0.0247).
     sub_vertex : bool
-        Place the final images inside triangles instead of on vertices, where the target is
-        the coarser mesh (:func:`coarser_target`). Between meshes of one resolution the vertex
-        is the better image: refined from the ground truth, 7 faces 0.0029 -> 0.0023 at the
-        smiles (0.0007 -> 0.0004 at browInnerUp_L), 6 sumner poses 0.0131 -> 0.0124 on cat-06,
-        0.0142 -> 0.0136 on horse-01, 5 faust_r pairs the same within 0.0004 (0.0183 mean both):
-        the spectral coordinates are not precise within a triangle. Where the target's
-        triangles hold several source vertices each, a vertex map would put them all on its
-        corners.
+        Place the final images inside triangles instead of on vertices (:func:`vertex_images`
+        takes them back to vertices between meshes of one resolution).
     global_modes : int
         Up to this basis size each image is searched over the whole target, not by descent from
         where it is: for a start that is wrong in places by more than a limb's width (the point
@@ -370,7 +366,7 @@ def iter_refine(
                                      points.nearest_vertices(target), sizes, options.orthogonal, moving=fitted,
                                      global_modes=options.global_modes)
     refined = SurfacePoints.from_vertices(target, vertices)
-    if options.sub_vertex and coarser_target(source, target):
+    if options.sub_vertex:
         refined = nearest_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)
     faces = np.where(fitted, refined.faces, points.faces)
     bary = np.where(fitted[:, None], refined.bary, points.bary)
@@ -380,6 +376,22 @@ def iter_refine(
 def coarser_target(source: TriMesh, target: TriMesh) -> bool:
     """Whether the target's edges are :data:`COARSER_EDGES` times the source's or longer (on unit-area surfaces)."""
     return target.mean_edge_length / np.sqrt(target.area) >= COARSER_EDGES * source.mean_edge_length / np.sqrt(source.area)
+
+
+def vertex_images(source: TriMesh, target: TriMesh, points: SurfacePoints) -> SurfacePoints:
+    """A refined map of every vertex on the target's vertices (each image's nearest corner), unless the
+    target is the coarser mesh (:func:`coarser_target`), whose triangles hold several images each.
+
+    Between meshes of one resolution the spectral coordinates place an image inside a triangle no
+    better than at its corner, often worse. Refined from the ground truth (sub-vertex, on vertices,
+    at the sub-vertex point's nearest corner): faces 0.0029 / 0.0023 / 0.0024 at mouthSmile_L,
+    0.0007 / 0.0004 / 0.0005 at browInnerUp_L; sumner cat-06 0.0131 / 0.0124 / 0.0124, horse-01
+    0.0142 / 0.0136 / 0.0137; faust_r 002 -> 007 0.0211 / 0.0215 / 0.0214, 053 -> 063 0.0118 /
+    0.0116 / 0.0114. The choices between maps are made before, on their sub-vertex images.
+    """
+    if coarser_target(source, target):
+        return points
+    return SurfacePoints.from_vertices(target, points.nearest_vertices(target))
 
 
 def nearest_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, vertices) -> SurfacePoints:

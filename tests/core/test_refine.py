@@ -181,22 +181,25 @@ def _on_vertices(points: SurfacePoints) -> np.ndarray:
     return np.isclose(points.bary.max(axis=1), 1.0)
 
 
-def test_the_refined_map_is_on_vertices_between_meshes_of_one_resolution_and_inside_triangles_onto_coarser_ones(
+def test_the_kept_map_is_on_vertices_between_meshes_of_one_resolution_and_inside_triangles_onto_coarser_ones(
         figure_pair, rng):
     """Between meshes of one resolution the spectral coordinates cannot place an image inside a
-    triangle better than its vertex (refined from the truth: 7 faces 0.0029 -> 0.0023 on vertices);
-    a target of a sixth of the source's vertices has its triangles' corners too far apart for that."""
+    triangle better than at its corner (refined from the truth: faces 0.0029 -> 0.0024 at
+    mouthSmile_L); a target of a sixth of the source's vertices has its corners too far apart."""
     source, target = figure_pair
     noisy = SurfacePoints.from_vertices(target, _shifted_by_rings(target, 1, rng))
     options = RefineOptions(last_modes=40)
-    assert not refine.coarser_target(source, target)
-    assert np.all(_on_vertices(refine_map(source, target, noisy, options)))
+    refined = refine_map(source, target, noisy, options)
+    assert not np.all(_on_vertices(refined))  # the choices between maps see the sub-vertex images
+    kept = refine.vertex_images(source, target, refined)
+    assert np.all(_on_vertices(kept)) and np.array_equal(kept.nearest_vertices(target), refined.nearest_vertices(target))
+    assert np.all(_on_vertices(match(source, target, n_samples=80, levels=5, dense=True).dense))
     coarse = decimated_copy(target, target.n_vertices // 6).coarse
-    assert coarse.n_vertices < source.n_vertices / 2.5
     assert refine.coarser_target(source, coarse) and not refine.coarser_target(coarse, source)
     nearest = cKDTree(coarse.vertices).query(target.vertices[noisy.nearest_vertices(target)])[1]
-    inside = ~_on_vertices(refine_map(source, coarse, SurfacePoints.from_vertices(coarse, nearest), options))
-    assert inside.mean() > 0.5
+    onto_coarse = refine_map(source, coarse, SurfacePoints.from_vertices(coarse, nearest), options)
+    assert refine.vertex_images(source, coarse, onto_coarse) is onto_coarse
+    assert np.mean(~_on_vertices(onto_coarse)) > 0.5
 
 
 def test_a_scaled_copy_has_the_same_spectrum_and_the_whole_basis(figure_pair):
