@@ -243,8 +243,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     records, orientation = yield from finish(records)
     # the probed ranking misled once, it may again: finished layouts compared (:func:`_best_of_layouts`)
     turned_over = options.prefer_orientation and orientation < DOUBTFUL_ORIENTATION
-    # mirrored in whole or in part at the end although the hypothesis kept the orientation at 20
-    # points: the next hypotheses are finished too, and the one keeping the orientation best is kept
+    # turned over at the end though not at 20 points: the next hypotheses finished, the best-oriented kept
     for _, other in ranked[1 : 1 + options.retries] if options.prefer_orientation else ():
         if orientation >= DOUBTFUL_ORIENTATION:
             break
@@ -255,17 +254,18 @@ def _solve(problem, options, source_oracle, target_oracle):
         if agreement > orientation:
             records, orientation = retried, agreement
 
+    eq6_maps: list[SurfacePoints] = []  # the unrefined maps: their images inside triangles are geodesic
+
     def dense_of(final: LevelRecord):
         """The map of every source vertex from the final samples, refined (with a mask: the better of the two)."""
         dense = dense_map(source_rows * size_ratio, target_oracle, final.final, neighbours=options.neighbours)
         if not options.refine:
             return dense
-        unrefined = dense
+        eq6_maps.append(unrefined := dense)
         dense = yield from levels.refining(iter_refine(problem.source, target, dense,
                                                        source_mask=problem.source_mask), "refining the dense map")
         if problem.source_mask is not None and check is not None:
-            # with a mask the refined map can be coarser than eq. (6) (mouthPucker, 1.5 cm band:
-            # 0.0007 unrefined, 0.0012 refined); the one that carries the signatures best is kept
+            # with a mask the refined map can be coarser than eq. (6) (mouthPucker, 1.5 cm: 0.0007 / 0.0012)
             scores = [score_map(check, d_source, weights, target_oracle, samples, m) for m in (unrefined, dense)]
             if better_map(scores, SEED_SLACK) == 0:
                 dense = unrefined
@@ -291,8 +291,8 @@ def _solve(problem, options, source_oracle, target_oracle):
         final = records[-1]
         if dense is not gmds_dense:
             runner_up = float("inf")  # the layouts compared are not the map kept
-    if rival and dense is not None:
-        dense = vertex_images(problem.source, target, dense)  # chosen on its sub-vertex images
+    if options.refine and dense is not None and all(dense is not m for m in eq6_maps):
+        dense = vertex_images(problem.source, target, dense, problem.source_mask)  # chosen on sub-vertex images
     kept_seeds = 0.0
     if seeded:
         seed_images = dense.subset(problem.seed_source) if dense is not None else dense_map(

@@ -378,9 +378,11 @@ def coarser_target(source: TriMesh, target: TriMesh) -> bool:
     return target.mean_edge_length / np.sqrt(target.area) >= COARSER_EDGES * source.mean_edge_length / np.sqrt(source.area)
 
 
-def vertex_images(source: TriMesh, target: TriMesh, points: SurfacePoints) -> SurfacePoints:
-    """A refined map of every vertex on the target's vertices (each image's nearest corner), unless the
-    target is the coarser mesh (:func:`coarser_target`), whose triangles hold several images each.
+def vertex_images(source: TriMesh, target: TriMesh, points: SurfacePoints, held: BoolArray | None = None
+                  ) -> SurfacePoints:
+    """A refined map of every vertex on the target's vertices (each image's nearest corner, but where
+    ``held``: masked vertices keep the images they came with), unless the target is the coarser mesh
+    (:func:`coarser_target`), whose triangles hold several images each.
 
     Between meshes of one resolution the spectral coordinates place an image inside a triangle no
     better than at its corner, often worse. Refined from the ground truth (sub-vertex, on vertices,
@@ -391,7 +393,11 @@ def vertex_images(source: TriMesh, target: TriMesh, points: SurfacePoints) -> Su
     """
     if coarser_target(source, target):
         return points
-    return SurfacePoints.from_vertices(target, points.nearest_vertices(target))
+    snapped = SurfacePoints.from_vertices(target, points.nearest_vertices(target))
+    if held is None:
+        return snapped
+    held = np.asarray(held, dtype=bool)
+    return SurfacePoints(np.where(held, points.faces, snapped.faces), np.where(held[:, None], points.bary, snapped.bary))
 
 
 def nearest_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, vertices) -> SurfacePoints:
