@@ -77,6 +77,11 @@ class SurfacePoints:
             np.concatenate([self.faces, other.faces]), np.concatenate([self.bary, other.bary])
         )
 
+    def where(self, keep, other: SurfacePoints) -> SurfacePoints:
+        """These points where ``keep`` (N,) bool is true, ``other``'s (as many) elsewhere."""
+        keep = np.asarray(keep, dtype=bool)
+        return SurfacePoints(np.where(keep, self.faces, other.faces), np.where(keep[:, None], self.bary, other.bary))
+
     def off_corners(self, amount: float = 0.05) -> SurfacePoints:
         """The points pulled slightly towards their triangle's centroid.
 

@@ -368,9 +368,7 @@ def iter_refine(
     refined = SurfacePoints.from_vertices(target, vertices)
     if options.sub_vertex:
         refined = nearest_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)
-    faces = np.where(fitted, refined.faces, points.faces)
-    bary = np.where(fitted[:, None], refined.bary, points.bary)
-    return SurfacePoints(faces, bary)
+    return refined.where(fitted, points)
 
 
 def coarser_target(source: TriMesh, target: TriMesh) -> bool:
@@ -394,10 +392,7 @@ def vertex_images(source: TriMesh, target: TriMesh, points: SurfacePoints, held:
     if coarser_target(source, target):
         return points
     snapped = SurfacePoints.from_vertices(target, points.nearest_vertices(target))
-    if held is None:
-        return snapped
-    held = np.asarray(held, dtype=bool)
-    return SurfacePoints(np.where(held, points.faces, snapped.faces), np.where(held[:, None], points.bary, snapped.bary))
+    return snapped if held is None else points.where(held, snapped)
 
 
 def nearest_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, vertices) -> SurfacePoints:
