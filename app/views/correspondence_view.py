@@ -199,6 +199,8 @@ class CorrespondenceView(QObject):
             return
         self._textures = {}
         base, legend = self._mode_colours()
+        if legend:  # what is shown replaces a stale "run the solver first" or "computing..."
+            self.message.emit(f"{COLOUR_MODES[self.mode]}: {legend}")
         self._base = base
         self._dense_positions = self._matched = self._dense_tree = None
         scalar = self.mode in self.ranges and legend != ""

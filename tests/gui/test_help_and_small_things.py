@@ -8,7 +8,7 @@ import pytest
 from PySide6.QtCore import QPoint, Qt
 from PySide6.QtWidgets import QApplication, QFileDialog
 
-from .conftest import click_vertex, frontal_vertex
+from .conftest import click_vertex, frontal_vertex, run_and_wait
 
 
 def test_the_help_box_groups_every_shortcut_fits_the_screen_and_scrolls(qtbot, window):
@@ -124,3 +124,13 @@ def test_a_session_whose_mesh_moved_offers_to_locate_it(qtbot, window, tmp_path,
         assert window.open_session(path)
     else:
         assert "figure_a.obj it refers to is missing" in window.last_error and "Locate" in window.last_error
+
+
+def test_a_colour_mode_chosen_before_the_run_says_what_it_shows_after_it(qtbot, window):
+    window.set_colour_mode("patches")
+    assert "run the solver first" in window.statusBar().currentMessage()
+    run_and_wait(qtbot, window)
+    qtbot.waitUntil(lambda: window.document.analysis is not None, timeout=30000)
+    message = window.statusBar().currentMessage()
+    assert "run the solver first" not in message and "computing" not in message
+    assert f"{len(window.document.result.source_vertices)} patches" in message
