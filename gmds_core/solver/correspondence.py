@@ -57,7 +57,8 @@ class Correspondence:
         Image of each sample on the target.
     stress : float
         Final objective (weighted stress per pair, eq. 7 to the p-th power), with the source
-        lengths in target units (scaled by the square root of the area ratio).
+        lengths in target units (scaled by the square root of the area ratio; for a source with
+        parts missing, of the share of the target its first map covers).
     distortion : float
         Final objective in distance units.
     weights : (N, N) float

@@ -6,7 +6,6 @@ point, the return value the :class:`Correspondence`); ``match`` runs it to the e
 
 from __future__ import annotations
 
-import itertools
 import os
 from collections.abc import Generator
 from dataclasses import replace
@@ -24,15 +23,16 @@ from ..spectral.refine import RefineOptions, iter_refine, vertex_images
 from ..spectral.signatures import signature_modes
 from ..surface_points import SurfacePoints
 from ..typed import BoolArray, IndexArray
+from .coarse_starts import MIN_SOURCE_SHARE, automatic_starts
 from .correspondence import Correspondence, LevelRecord
 from .decimated import iter_on_decimated_copies, needs_decimation
 from .dense_map import dense_map
 from .embedding_stress import embedding_distances
-from .initialization import coarse_assignments, distance_quantiles, interpolate_points
+from .initialization import interpolate_points
 from .levels import LevelSolver
 from .options import GMDSOptions
 from .orientation import orientation_agreement
-from .partial import boundary_weights, coarse_away_from_cuts, consistency_weights, crop
+from .partial import away_from_cuts, boundary_weights, coarse_away_from_cuts, consistency_weights, covered_share, crop
 from .partial_target import iter_onto_partial_target
 from .problem import GMDSProblem, IterationReport
 from .quality import ADVICE, DOUBTFUL_ORIENTATION, SEED_SLACK, assess_match
@@ -131,12 +131,45 @@ def iter_match(
 def _sized(problem, options, source_oracle, target_oracle):
     """The match, on decimated copies when the meshes are large."""
     if needs_decimation(problem, options):
-        return (yield from iter_on_decimated_copies(problem, options, lambda p, o: _solve(p, o, None, None)))
-    return (yield from _solve(problem, options, source_oracle, target_oracle))
+        return (yield from iter_on_decimated_copies(problem, options, lambda p, o: _at_its_size(p, o, None, None)))
+    return (yield from _at_its_size(problem, options, source_oracle, target_oracle))
 
 
-def _solve(problem, options, source_oracle, target_oracle):
-    """The body of :func:`iter_match`."""
+#: a partial source is matched again while its map covers a share of the target this far from the one assumed
+SHARE_TOLERANCE = 0.03
+#: times at most (each match stretches the source less than the one before)
+MAX_RESIZES = 2
+
+
+def _at_its_size(problem, options, source_oracle, target_oracle):
+    """The match; a source with parts missing matched again at the share of the target its map covers.
+
+    Its area overstates how much of the target it is (:func:`~gmds_core.solver.partial.covered_share`):
+    faust_r with the legs cut below the knees, 10 pairs with the signatures in the coarse search,
+    6 right at the area's size, 8 at the true share (docs/accuracy.md).
+    """
+    source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
+    target_oracle = _reusable(target_oracle, problem.target, options.geodesics)
+    share = 1.0
+    corr = yield from _solve(problem, options, source_oracle, target_oracle)
+    if not problem.partial_source or problem.source_mask is not None:
+        return corr
+    for _ in range(MAX_RESIZES):
+        images = corr.dense if corr.dense is not None else dense_map(
+            source_oracle.rows(corr.source_vertices) * np.sqrt(problem.target.area * share / problem.source.area),
+            target_oracle, corr.target_points, neighbours=options.neighbours)
+        covered = max(covered_share(problem.target, images), MIN_SOURCE_SHARE)
+        if abs(covered - share) < SHARE_TOLERANCE:
+            break
+        share = covered
+        yield IterationReport("initialization", message=f"the source covers {share:.0%} of the target: "
+                              "matched again at that size")
+        corr = yield from _solve(problem, options, source_oracle, target_oracle, share)
+    return corr
+
+
+def _solve(problem, options, source_oracle, target_oracle, source_share: float = 1.0):
+    """The body of :func:`iter_match`; ``source_share``: the share of the whole source's area the source has."""
     rng = np.random.default_rng(options.seed)
     target = problem.target
     partial = problem.partial_source
@@ -144,7 +177,7 @@ def _solve(problem, options, source_oracle, target_oracle):
     source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
     source_oracle, samples, d_raw, weights = _source_setup(problem, options, rng, source_oracle)
     # source lengths in target units: a child matches an adult, millimetres match metres
-    size_ratio = np.sqrt(target.area / problem.source.area)
+    size_ratio = np.sqrt(target.area * source_share / problem.source.area)
     d_source = d_raw * size_ratio
     yield IterationReport("sampling", n_points=len(samples), message=f"{len(samples)} source samples")
     target_oracle = _reusable(target_oracle, target, options.geodesics)
@@ -180,8 +213,8 @@ def _solve(problem, options, source_oracle, target_oracle):
     levels = LevelSolver(problem, options, target_oracle, samples, d_source, weights, sizes, coarse, commute, candidates,
                          source_rows)
     starts = list(
-        _automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
-                          weights[:coarse, :coarse], options, partial)
+        automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
+                         weights[:coarse, :coarse], options, partial, source_share)
     )
     check = signature_map = None
     if options.signature_probe > 0 and min(problem.source.n_vertices, target.n_vertices) > SignatureCheck.MIN_VERTICES:
@@ -189,6 +222,9 @@ def _solve(problem, options, source_oracle, target_oracle):
         # probed where the map is asked for: outside the mask
         kept = np.flatnonzero(~problem.source_mask) if problem.source_mask is not None \
             else np.arange(problem.source.n_vertices)
+        if partial:  # a cut changes the signatures near it
+            away = np.flatnonzero(away_from_cuts(source_oracle))
+            kept = away if len(away) >= options.signature_probe else kept
         check = SignatureCheck(problem.source, target,
                                rng.choice(kept, min(options.signature_probe, len(kept)), replace=False))
     rival = options.dense and options.refine and problem.source_mask is None
@@ -480,90 +516,6 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, dense
         final = levels.replaced(final, other.subset(samples), geodesic)
     return other, records[:-1] + [final], orientation_agreement(problem.source, samples, source_rows, target_oracle,
                                                                  final.final)
-
-
-def _automatic_starts(source_oracle, target_oracle, candidates, coarse_ids, d_coarse, w_coarse, options,
-                      partial: bool = False):
-    """Coarse target positions from a descriptor-guided search over target extremities (``candidates``)."""
-    source, target = source_oracle.mesh, target_oracle.mesh
-    d_candidates = target_oracle.pairwise(candidates)
-    scale_s, scale_t = np.sqrt(source.area), np.sqrt(target.area)
-    desc_s = distance_quantiles(source_oracle.rows(coarse_ids), source.vertex_areas, scale_s)
-    desc_t = distance_quantiles(target_oracle.rows(candidates), target.vertex_areas, scale_t)
-    k = len(coarse_ids)
-    # squared descriptor gap, in the same squared-length units as the pair residuals
-    d_scaled = d_candidates * (scale_s / scale_t)
-    descriptor_cost = k * scale_s**2 * np.mean((desc_s[:, None, :] - desc_t[None, :, :]) ** 2, axis=2)
-    assignments, _ = coarse_assignments(
-        d_coarse, d_scaled, descriptor_cost,
-        source_weights=w_coarse, keep=max(4 * options.hypotheses, 8),
-    )
-    # the coarse points' best self-map other than the identity (on a body: left and right swapped);
-    # each hypothesis comes with its image under it, so both turning senses are always tried
-    # (on faust_r 054 -> 056 all 16 hypotheses of the search were mirror images)
-    self_maps, _ = coarse_assignments(
-        d_coarse, d_coarse, k * scale_s**2 * np.mean((desc_s[:, None, :] - desc_s[None, :, :]) ** 2, axis=2),
-        source_weights=w_coarse, keep=2,
-    )
-    swap = next((a for a in self_maps if np.any(a != np.arange(k))), None)
-    # with a part of the source missing (a hand cut off) its self-map is no longer its symmetry,
-    # the whole target's still is: each hypothesis also comes with its images' mirror images
-    # (faust_r 002 -> 007 without a hand: all 16 hypotheses were turned front onto back without)
-    mirror = candidate_symmetry(d_scaled, desc_t, scale_s) if partial else None
-    chosen: list[np.ndarray] = []
-
-    def add(verts) -> None:
-        if len(chosen) < options.hypotheses and not any(np.sum(c != verts) < 2 for c in chosen):
-            chosen.append(verts)  # one differing in one point only is left out: the optimization sorts it out
-
-    for a in assignments:
-        add(candidates[a])
-        if swap is not None:
-            add(candidates[a][swap])
-        if mirror is not None:
-            add(candidates[mirror[a]])
-        if len(chosen) == options.hypotheses:
-            break
-    for verts in chosen:
-        yield SurfacePoints.from_vertices(target, verts)
-
-
-def candidate_symmetry(d_candidates: np.ndarray, descriptors: np.ndarray, scale: float,
-                       landmarks: int = 6) -> np.ndarray:
-    """Each target candidate's image under the target's best self-map that is not near the identity.
-
-    The self-map is the best permutation of the first ``landmarks`` candidates (farthest points:
-    the extremities) that moves at least half of them, over every permutation; each candidate
-    then goes to the candidate whose distances to the landmarks' images fit its own distances
-    to the landmarks. On 8 faust_r targets the image is 0.04-0.08 sqrt(area) from the true
-    mirror point (the candidates are about 0.09 apart). A search over more landmarks found only
-    the identity with neighbours swapped: a posed body's farthest points beyond its extremities
-    are not in mirror pairs.
-
-    Parameters
-    ----------
-    d_candidates : (m, m) float
-        Geodesic distances between the candidates, farthest points first.
-    descriptors : (m, q) float
-        Their :func:`distance_quantiles`.
-    scale : float
-        Length of the descriptor cost's units (as in the coarse search).
-
-    Returns
-    -------
-    (m,) int
-        Candidate index of each candidate's mirror image.
-    """
-    k = min(landmarks, len(d_candidates))
-    perms = np.array(list(itertools.permutations(range(k))))
-    perms = perms[np.sum(perms != np.arange(k), axis=1) >= (k + 1) // 2]
-    near = d_candidates[:k, :k]
-    gap = np.mean((descriptors[:k, None, :] - descriptors[None, :k, :]) ** 2, axis=2)
-    distortion = np.sum((near[None] - near[perms[:, :, None], perms[:, None, :]]) ** 2, axis=(1, 2)) / 2
-    cost = distortion + k * scale**2 * gap[np.arange(k), perms].sum(axis=1)
-    swap = perms[np.argmin(cost)]
-    misfit = d_candidates[:, None, :k] - d_candidates[None, :, swap]  # (v, u, j): d(v, l_j) - d(u, l_swap(j))
-    return np.argmin(np.sum(misfit**2, axis=2), axis=1)
 
 
 def match(

@@ -7,9 +7,11 @@ import numpy as np
 from ..errors import GMDSError
 from ..geodesics.oracle import GeodesicOracle
 from ..mesh import TriMesh
+from ..surface_points import SurfacePoints
 from ..typed import BoolArray, FloatArray, IndexArray
 
-__all__ = ["boundary_weights", "coarse_away_from_cuts", "consistency_weights", "crop", "rim_band"]
+__all__ = ["away_from_cuts", "boundary_weights", "coarse_away_from_cuts", "consistency_weights", "covered_share",
+           "crop", "rim_band"]
 
 
 def crop(mesh: TriMesh, removed: BoolArray) -> tuple[TriMesh, IndexArray]:
@@ -151,17 +153,58 @@ def coarse_away_from_cuts(oracle: GeodesicOracle, samples: IndexArray, coarse: i
         The same samples: the first ``coarse`` of those away from the boundary, then the others
         in their order.
     """
-    mesh = oracle.mesh
-    verts, loop = mesh.boundary_loops
-    if len(verts) == 0:
+    if oracle.mesh.n_boundary_loops == 0:
         return samples
-    diameters = mesh.boundary_loop_lengths / np.pi
-    near = np.zeros(len(samples), dtype=bool)
-    for label, diameter in enumerate(diameters):
-        near |= oracle.distance_to_set(verts[loop == label])[samples] < diameter
-    far = np.flatnonzero(~near)[:coarse]
+    far = np.flatnonzero(away_from_cuts(oracle)[samples])[:coarse]
     if len(far) < coarse:
         return samples
     first = np.zeros(len(samples), dtype=bool)
     first[far] = True
     return np.concatenate([samples[first], samples[~first]])
+
+
+#: a target vertex is covered by a map when an image lies within this many mean target edges
+COVER_REACH = 2.0
+
+
+def covered_share(target: TriMesh, images: SurfacePoints) -> float:
+    """Share of the target's area that the images of a source's vertices cover.
+
+    A source with a part missing (legs cut at the knees) is smaller than the whole target, and
+    by how much is not known from the source alone: its area over the target's overstates its
+    size (by 12 % in length with a fifth of the area gone), and the map stretched it over the
+    target. The area its map covers tells the share that is there. On 6 faust_r pairs with the
+    legs cut below the knees (true shares 0.78-0.80) the true maps covered 0.79-0.83 of their
+    targets, the maps matched at the overstated size 0.79-0.89 (within 1, 1.5 and 2.5 mean edges:
+    0.63-0.68, 0.74-0.78 and 0.80-0.84 for the true maps).
+
+    Parameters
+    ----------
+    target : TriMesh
+    images : SurfacePoints
+        (M_s,) image of every source vertex.
+
+    Returns
+    -------
+    float
+        Area of the target vertices within :data:`COVER_REACH` mean edges of an image, over the
+        target's area.
+    """
+    from scipy.spatial import cKDTree
+
+    gap, _ = cKDTree(images.to_cartesian(target)).query(target.vertices)
+    return float(target.vertex_areas[gap <= COVER_REACH * target.mean_edge_length].sum() / target.area)
+
+
+def away_from_cuts(oracle: GeodesicOracle) -> BoolArray:
+    """(M,) bool: the vertices farther from every boundary loop than its diameter (its length over pi).
+
+    What a cut changes most lies near it: the farthest points (a forearm's end where the hand
+    was) and the local shape the wave kernel signature sees.
+    """
+    mesh = oracle.mesh
+    verts, loop = mesh.boundary_loops
+    far = np.ones(mesh.n_vertices, dtype=bool)
+    for label, diameter in enumerate(mesh.boundary_loop_lengths / np.pi):
+        far &= oracle.distance_to_set(verts[loop == label]) >= diameter
+    return far

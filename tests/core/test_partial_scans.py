@@ -11,14 +11,16 @@ from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.io.ground_truth import GroundTruth
 from gmds_core.shapes import icosphere, open_cylinder
 from gmds_core.solver.evaluation import evaluate_truth
-from gmds_core.solver.gmds import candidate_symmetry
+from gmds_core.solver.coarse_starts import MIN_SOURCE_SHARE, candidate_symmetry, signature_weight
 from gmds_core.solver.initialization import distance_quantiles
-from gmds_core.solver.partial import coarse_away_from_cuts, crop
+from gmds_core.solver.partial import COVER_REACH, coarse_away_from_cuts, covered_share, crop
+from gmds_core.surface_points import SurfacePoints
 
 from ..conftest import faust_mesh, faust_template, needs_data
 
-#: the template point at a hand's tip (found as benchmarks/partial_scans.py finds it on tr_reg_000)
+#: the template points at a hand's tip and at the feet (found as benchmarks/partial_scans.py finds them on tr_reg_000)
 HAND = 1
+FEET = [326, 4958]
 
 
 def test_a_source_is_partial_when_it_has_more_boundary_loops_than_the_target(sphere, cylinder):
@@ -57,6 +59,23 @@ def test_samples_stay_in_order_without_points_away_from_the_cut(sphere, cylinder
         assert np.array_equal(coarse_away_from_cuts(oracle, samples, 8), samples)
 
 
+def test_a_half_sphere_mapped_onto_itself_covers_half_the_whole_sphere(sphere):
+    """Up to the reach around the images: a band of COVER_REACH mean edges (and one more for the
+    vertices' cells) along the half's rim."""
+    half, kept = crop(sphere, sphere.vertices[:, 2] < 0.0)
+    share = covered_share(sphere, SurfacePoints.from_vertices(sphere, kept))
+    band = half.boundary_loop_lengths.sum() * (COVER_REACH + 1) * sphere.mean_edge_length
+    assert half.area / sphere.area < share < (half.area + band) / sphere.area
+    everywhere = SurfacePoints.from_vertices(sphere, np.arange(sphere.n_vertices))
+    assert covered_share(sphere, everywhere) == pytest.approx(1.0)
+
+
+def test_the_signature_weighs_in_the_coarse_search_as_much_of_the_source_as_is_missing():
+    assert signature_weight(1.0) == 0.0  # a whole source: the distance quantiles alone
+    assert signature_weight(MIN_SOURCE_SHARE) == 1.0 and signature_weight(0.2) == 1.0
+    assert signature_weight(0.8) == pytest.approx(0.2 / (1.0 - MIN_SOURCE_SHARE))
+
+
 @needs_data
 def test_the_candidates_of_a_whole_body_go_near_their_mirror_points():
     """Measured 0.04-0.08 sqrt(area) from the true mirror point on 8 faust_r targets (the
@@ -82,11 +101,18 @@ def _without_a_hand(source_name: str, target_name: str, radius: float):
     """The source scan without its hand and wrist (within ``radius`` of the hand's tip: 0.15 of
     the distance between its farthest extremities, as benchmarks/partial_scans.py cuts it),
     matched onto the whole target: the match and its error."""
+    return _cut_and_matched(source_name, target_name, [HAND], radius, (0.02, 0.06))
+
+
+def _cut_and_matched(source_name: str, target_name: str, centres: list[int], radius: float,
+                     removed_share: tuple[float, float]):
+    """The source scan without what lies within ``radius`` of its ``centres`` (template points),
+    its removed share of the area checked, matched onto the whole target: the match and its error."""
     source, target = faust_mesh(source_name), faust_mesh(target_name)
     template_s, template_t = faust_template(source_name), faust_template(target_name)
-    hand = GeodesicOracle(source).distance_to_set(template_s[[HAND]])
-    cut, kept = crop(source, hand < radius)
-    assert 0.02 < 1.0 - cut.area / source.area < 0.06
+    near = GeodesicOracle(source).distance_to_set(template_s[centres])
+    cut, kept = crop(source, near < radius)
+    assert removed_share[0] < 1.0 - cut.area / source.area < removed_share[1]
     new_id = np.full(source.n_vertices, -1)
     new_id[kept] = np.arange(len(kept))
     left = new_id[template_s] >= 0
@@ -110,9 +136,24 @@ def test_a_scan_without_a_hand_matches_its_whole_target_without_turning_round():
 
 @needs_data
 @pytest.mark.slow
-def test_a_wrong_match_of_a_scan_without_a_hand_is_doubtful():
-    """tr_reg_040 without a hand onto tr_reg_047 is still turned round (0.48 direct); another
-    finished layout scored 1.05 times the kept one, and the match says so."""
-    corr, report = _without_a_hand("tr_reg_040", "tr_reg_047", 0.1812)
+def test_a_wrong_match_of_a_scan_without_its_legs_from_mid_thigh_is_doubtful():
+    """tr_reg_040 without a third of its area (within 0.4 L of the feet: more than the third
+    issue 18 asks for) onto tr_reg_047 is wrong (0.54 direct), and its geodesics disagree by 0.13
+    of the shape's size: the match says so. (tr_reg_040 without a hand, the wrong match this test
+    was on, came out right, 0.024, with the signatures in its coarse search.)"""
+    corr, report = _cut_and_matched("tr_reg_040", "tr_reg_047", FEET, 0.4833, (0.3, 0.4))
     assert report.mean > 0.1  # when this pair comes out right, find another wrong one for this test
-    assert any("fits nearly as well" in doubt for doubt in corr.quality.doubts)
+    assert corr.quality.doubtful
+    assert any("disagree" in doubt for doubt in corr.quality.doubts)
+
+
+@needs_data
+@pytest.mark.slow
+def test_a_scan_with_the_legs_cut_below_the_knees_matches_the_right_way_up():
+    """tr_reg_020 without a fifth of its area (within 0.28 L of the feet) onto tr_reg_024.
+    With the distance quantiles alone as the coarse descriptor and the source at its area's
+    size every hypothesis put the hands on the feet (0.659 direct); matched again at the share
+    its map covers, the signature weighed in by the missing share, probed away from the cut, 0.0296."""
+    corr, report = _cut_and_matched("tr_reg_020", "tr_reg_024", FEET, 0.3564, (0.18, 0.25))
+    assert not report.flipped
+    assert report.mean < 0.04
