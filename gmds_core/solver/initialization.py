@@ -130,10 +130,14 @@ def interpolate_points(
     SurfacePoints
         k points, each on a target vertex.
     """
-    d_q = vertex_point_distances(target_oracle, embedded, candidate_vertices)  # (n, c)
     k, n = source_to_embedded.shape
     nn = min(neighbours, n)
     nbrs = np.argsort(source_to_embedded, axis=1)[:, :nn]
+    # distances from the embedded points that are some new point's neighbours only: one new point
+    # at a time (a region put back point by point) needs 10 of a level's 200
+    used, where = np.unique(nbrs, return_inverse=True)
+    d_q = vertex_point_distances(target_oracle, embedded.subset(used), candidate_vertices)  # (u, c)
+    source_to_embedded, nbrs = source_to_embedded[:, used], where.reshape(nbrs.shape)
     best = np.empty(k, dtype=np.int64)
     for start in range(0, k, chunk):
         sl = slice(start, start + chunk)
