@@ -150,8 +150,8 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
     """
     source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
     target_oracle = _reusable(target_oracle, problem.target, options.geodesics)
-    share = 1.0
-    corr = yield from _solve(problem, options, source_oracle, target_oracle)
+    share, reused = 1.0, {}  # what does not depend on the size, kept between the matches
+    corr = yield from _solve(problem, options, source_oracle, target_oracle, reused=reused)
     if not problem.partial_source or problem.source_mask is not None:
         return corr
     for _ in range(MAX_RESIZES):
@@ -164,12 +164,16 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
         share = covered
         yield IterationReport("initialization", message=f"the source covers {share:.0%} of the target: "
                               "matched again at that size")
-        corr = yield from _solve(problem, options, source_oracle, target_oracle, share)
+        corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
     return corr
 
 
-def _solve(problem, options, source_oracle, target_oracle, source_share: float = 1.0):
-    """The body of :func:`iter_match`; ``source_share``: the share of the whole source's area the source has."""
+def _solve(problem, options, source_oracle, target_oracle, source_share: float = 1.0, reused: dict | None = None):
+    """The body of :func:`iter_match`; ``source_share``: the share of the whole source's area the source has.
+
+    ``reused``: the signatures' map, stored there by the first match of a source and taken by the next
+    (it does not depend on the source's size).
+    """
     rng = np.random.default_rng(options.seed)
     target = problem.target
     partial = problem.partial_source
@@ -234,9 +238,14 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float =
         # vertices), one more coarse start. As a start on faust_r it displaced right GMDS
         # hypotheses (006 -> 032: 0.026 -> 0.168; 40 pairs: mean 0.0206 -> 0.0228); on the faces
         # with a 1.5 cm lip band it was the only right start (0.19 -> 0.008)
-        yield IterationReport("initialization", 1, n_levels, message="a map from the signatures alone")
-        signature_map = yield from levels.refining(iter_signature_map(problem.source, target),
-                                                   "the signatures' map", "initialization", 1)
+        reused = {} if reused is None else reused
+        if "signature_map" in reused:
+            yield IterationReport("initialization", 1, n_levels, message="the signatures' map of the first match")
+        else:
+            yield IterationReport("initialization", 1, n_levels, message="a map from the signatures alone")
+            reused["signature_map"] = yield from levels.refining(iter_signature_map(problem.source, target),
+                                                                 "the signatures' map", "initialization", 1)
+        signature_map = reused["signature_map"]
         if problem.source_mask is not None:
             starts.append(signature_map.subset(samples[:coarse]))
     if seeded:
@@ -290,26 +299,13 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float =
         if agreement > orientation:
             records, orientation = retried, agreement
 
-    eq6_maps: list[SurfacePoints] = []  # the unrefined maps: their images inside triangles are geodesic
-
     def dense_of(final: LevelRecord):
-        """The map of every source vertex from the final samples, refined (with a mask: the better of the two)."""
+        """The map of every source vertex from the final samples, refined."""
         dense = dense_map(source_rows * size_ratio, target_oracle, final.final, neighbours=options.neighbours)
         if not options.refine:
             return dense
-        eq6_maps.append(unrefined := dense)
-        dense = yield from levels.refining(iter_refine(problem.source, target, dense,
-                                                       source_mask=problem.source_mask), "refining the dense map")
-        if problem.source_mask is not None and check is not None:
-            # with a mask the refined map can be coarser than eq. (6) (mouthPucker, 1.5 cm: 0.0007 / 0.0012)
-            scores = [score_map(check, d_source, weights, target_oracle, samples, m) for m in (unrefined, dense)]
-            if better_map(scores, SEED_SLACK) == 0:
-                dense = unrefined
-            yield IterationReport("refine", n_levels, n_levels, message="kept the {} map (signature gap x "
-                                  "distortion {:.4f} against {:.4f} refined)".format(
-                                      "unrefined" if dense is unrefined else "refined",
-                                      scores[0].gap * scores[0].distortion, scores[1].gap * scores[1].distortion))
-        return dense
+        return (yield from levels.refining(iter_refine(problem.source, target, dense, source_mask=problem.source_mask),
+                                           "refining the dense map"))
 
     dense, runner_up = None, float("inf")
     if options.dense:
@@ -327,7 +323,7 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float =
         final = records[-1]
         if dense is not gmds_dense:
             runner_up = float("inf")  # the layouts compared are not the map kept
-    if options.refine and dense is not None and all(dense is not m for m in eq6_maps):
+    if options.refine and dense is not None:
         dense = vertex_images(problem.source, target, dense, problem.source_mask)  # chosen on sub-vertex images
     kept_seeds = 0.0
     if seeded:
