@@ -11,6 +11,7 @@ from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.shapes import humanoid
 from gmds_core.solver.embedding_stress import CombinedObjective, EmbeddingStress, embedding_distances
 from gmds_core.solver.gmds import GMDSOptions
+from gmds_core.solver.initialization import interpolate_points
 from gmds_core.solver.objective import EmbeddingObjective
 from gmds_core.solver.optimize import minimize
 from gmds_core.solver.orientation import point_orientation
@@ -186,3 +187,26 @@ def test_horse_head_turned_round():
     head = region_labels(to_coarse, 8) == 0  # the samples nearest the nose tip
     assert errors[head].mean() < 0.05  # 0.11 back to front
     assert errors.mean() < 0.025
+
+
+def test_eq6_start_fits_each_new_point_to_its_nearest_embedded_ones(figure):
+    """Eq. (6) (:func:`interpolate_points`), one new point at a time as a re-seated region is put
+    back, and all at once, against the cost over every target vertex written out."""
+    _, target, oracle, samples, d = figure
+    embedded, new = np.arange(30), np.arange(30, 40)
+    placed = SurfacePoints.from_vertices(target, samples[embedded])  # the truth is the identity
+    rows = oracle.rows(samples[embedded])  # (30, M): distances from the embedded points (on vertices)
+    expected = []
+    for i in new:
+        nearest = np.argsort(d[i, embedded])[:10]
+        cost = np.sum((rows[nearest] - d[i, embedded][nearest][:, None]) ** 2, axis=0)
+        expected.append(int(np.argmin(cost)))
+    one_by_one = [int(interpolate_points(oracle, placed, d[i : i + 1, embedded]).nearest_vertices(target)[0])
+                  for i in new]
+    together = interpolate_points(oracle, placed, d[np.ix_(new, embedded)]).nearest_vertices(target)
+    assert one_by_one == expected
+    assert together.tolist() == expected
+    # and the fit lands near each sample's true image
+    edge = target.mean_edge_length
+    errors = [oracle.rows([v])[0][s] for v, s in zip(expected, samples[new])]
+    assert max(errors) < 3 * edge, errors
