@@ -151,7 +151,7 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
     source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
     target_oracle = _reusable(target_oracle, problem.target, options.geodesics)
     share, reused = 1.0, {}  # what does not depend on the size, kept between the matches
-    corr = yield from _solve(problem, options, source_oracle, target_oracle, reused=reused)
+    corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
     if not problem.partial_source or problem.source_mask is not None:
         return corr
     for _ in range(MAX_RESIZES):
@@ -168,7 +168,7 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
     return corr
 
 
-def _solve(problem, options, source_oracle, target_oracle, source_share: float = 1.0, reused: dict | None = None):
+def _solve(problem, options, source_oracle, target_oracle, source_share: float, reused: dict):
     """The body of :func:`iter_match`; ``source_share``: the share of the whole source's area the source has.
 
     ``reused``: the signatures' map, stored there by the first match of a source and taken by the next
@@ -238,7 +238,6 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float =
         # vertices), one more coarse start. As a start on faust_r it displaced right GMDS
         # hypotheses (006 -> 032: 0.026 -> 0.168; 40 pairs: mean 0.0206 -> 0.0228); on the faces
         # with a 1.5 cm lip band it was the only right start (0.19 -> 0.008)
-        reused = {} if reused is None else reused
         if "signature_map" in reused:
             yield IterationReport("initialization", 1, n_levels, message="the signatures' map of the first match")
         else:
