@@ -156,7 +156,7 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
         return corr
     for _ in range(MAX_RESIZES):
         images = corr.dense if corr.dense is not None else dense_map(
-            source_oracle.rows(corr.source_vertices) * np.sqrt(problem.target.area * share / problem.source.area),
+            source_oracle.rows(corr.source_vertices) * _size_ratio(problem, share),
             target_oracle, corr.target_points, neighbours=options.neighbours)
         covered = max(covered_share(problem.target, images), MIN_SOURCE_SHARE)
         if abs(covered - share) < SHARE_TOLERANCE:
@@ -166,6 +166,13 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
                               "matched again at that size")
         corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
     return corr
+
+
+def _size_ratio(problem: GMDSProblem, source_share: float) -> float:
+    """Source lengths in target units (a child matches an adult, millimetres match metres): the
+    square root of the target's area, ``source_share`` of it for a source with parts missing,
+    over the source's."""
+    return float(np.sqrt(problem.target.area * source_share / problem.source.area))
 
 
 def _solve(problem, options, source_oracle, target_oracle, source_share: float, reused: dict):
@@ -180,8 +187,7 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float, 
     yield IterationReport("geodesics", message=f"preparing geodesics on {problem.source.name}")
     source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
     source_oracle, samples, d_raw, weights = _source_setup(problem, options, rng, source_oracle)
-    # source lengths in target units: a child matches an adult, millimetres match metres
-    size_ratio = np.sqrt(target.area * source_share / problem.source.area)
+    size_ratio = _size_ratio(problem, source_share)
     d_source = d_raw * size_ratio
     yield IterationReport("sampling", n_points=len(samples), message=f"{len(samples)} source samples")
     target_oracle = _reusable(target_oracle, target, options.geodesics)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..errors import GMDSError
 from ..geodesics.oracle import GeodesicOracle
@@ -118,8 +119,6 @@ def rim_band(mesh: TriMesh, near: FloatArray, radius: float) -> BoolArray:
     -------
     (M,) bool
     """
-    from scipy.spatial import cKDTree
-
     verts, label = mesh.boundary_loops
     if len(verts) == 0:
         raise GMDSError(f"{mesh.name} is closed: it has no boundary loop to mask around")
@@ -190,8 +189,6 @@ def covered_share(target: TriMesh, images: SurfacePoints) -> float:
         Area of the target vertices within :data:`COVER_REACH` mean edges of an image, over the
         target's area.
     """
-    from scipy.spatial import cKDTree
-
     gap, _ = cKDTree(images.to_cartesian(target)).query(target.vertices)
     return float(target.vertex_areas[gap <= COVER_REACH * target.mean_edge_length].sum() / target.area)
 
