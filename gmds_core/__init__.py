@@ -7,6 +7,15 @@ and Texture Manipulation" (IEEE TVCG 2007), Sections 2-4 (correspondence) and 5-
 >>> corr = match(read_mesh("a.obj"), read_mesh("b.obj"), n_samples=200)  # doctest: +SKIP
 """
 
+import os
+
+# numba's OpenMP threads wait for work without spinning: the match runs its signatures' map beside
+# GMDS's levels (:mod:`gmds_core.background`), and threads spinning after each parallel kernel
+# took the core the other thread needed (faust_r 002 -> 007: 6.1-6.3 s with spinning threads,
+# 5.5-5.7 s without, against 6.0-6.2 s for the match without the background thread). It applies
+# where OpenMP is not yet loaded when gmds_core is imported, and never overrides a user's setting.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 from .calculus.blending import Blend, blend_pair, insert_frames
 from .calculus.ensemble import Ensemble, ShapeBasis, build_ensemble, corresponding_positions
 from .calculus.generated_textures import checkerboard, coordinate_colors, numbered_grid, projection_uv

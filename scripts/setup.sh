@@ -6,10 +6,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # -- Debian packages for the Qt/VTK viewer: Xvfb for headless runs, and the two xcb libraries
-# without which Qt aborts with a misleading "xcb-cursor0 is needed".
+# without which Qt aborts with a misleading "xcb-cursor0 is needed"; GNU OpenMP, numba's
+# thread-safe threading layer (without it the solver runs its background work on the spot).
 missing_debs=()
 command -v Xvfb >/dev/null 2>&1 || missing_debs+=(xvfb)
-for deb in libxcb-icccm4 libxcb-keysyms1; do
+for deb in libxcb-icccm4 libxcb-keysyms1 libgomp1; do
   dpkg-query -W -f='${Status}' "$deb" 2>/dev/null | grep -q "install ok installed" || missing_debs+=("$deb")
 done
 if [ ${#missing_debs[@]} -gt 0 ]; then

@@ -132,7 +132,7 @@ def _march(source, faces, lengths, vf_ptr, vf_idx, dist):
                         _sift_up(heap, pos, dist, pos[w])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _rows(sources, faces, lengths, vf_ptr, vf_idx, out):
     m = out.shape[1]
     for i in prange(sources.shape[0]):

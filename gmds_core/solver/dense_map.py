@@ -70,7 +70,7 @@ def dense_map(
     return SurfacePoints.from_vertices(target_oracle.mesh, best)
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, nogil=True)
 def _best_candidates(d_qt, d_s, nbrs, cell, offsets, candidates):  # pragma: no cover - compiled
     """For each source vertex, the candidate of its cell with the least eq. (6) cost.
 

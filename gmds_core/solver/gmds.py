@@ -13,6 +13,7 @@ from dataclasses import replace
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from ..background import BackgroundRun, run_in_background
 from ..errors import GMDSError
 from ..generators import drain
 from ..geodesics.oracle import GeodesicOracle
@@ -151,21 +152,25 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
     source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
     target_oracle = _reusable(target_oracle, problem.target, options.geodesics)
     share, reused = 1.0, {}  # what does not depend on the size, kept between the matches
-    corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
-    if not problem.partial_source or problem.source_mask is not None:
-        return corr
-    for _ in range(MAX_RESIZES):
-        images = corr.dense if corr.dense is not None else dense_map(
-            source_oracle.rows(corr.source_vertices) * _size_ratio(problem, share),
-            target_oracle, corr.target_points, neighbours=options.neighbours)
-        covered = max(covered_share(problem.target, images), MIN_SOURCE_SHARE)
-        if abs(covered - share) < SHARE_TOLERANCE:
-            break
-        share = covered
-        yield IterationReport("initialization", message=f"the source covers {share:.0%} of the target: "
-                              "matched again at that size")
+    try:
         corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
-    return corr
+        if not problem.partial_source or problem.source_mask is not None:
+            return corr
+        for _ in range(MAX_RESIZES):
+            images = corr.dense if corr.dense is not None else dense_map(
+                source_oracle.rows(corr.source_vertices) * _size_ratio(problem, share),
+                target_oracle, corr.target_points, neighbours=options.neighbours)
+            covered = max(covered_share(problem.target, images), MIN_SOURCE_SHARE)
+            if abs(covered - share) < SHARE_TOLERANCE:
+                break
+            share = covered
+            yield IterationReport("initialization", message=f"the source covers {share:.0%} of the target: "
+                                  "matched again at that size")
+            corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
+        return corr
+    finally:  # a cancelled match stops the work it left in the background
+        if isinstance(reused.get("signature_map"), BackgroundRun):
+            reused["signature_map"].cancel()
 
 
 def _size_ratio(problem: GMDSProblem, source_share: float) -> float:
@@ -211,6 +216,13 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float, 
         with threadpool_limits(limits=os.cpu_count() or 1, user_api="blas"):
             for mesh in (problem.source, target):
                 prefetch_eigenpairs(mesh, counts)
+    signatures = options.signature_probe > 0 and \
+        min(problem.source.n_vertices, target.n_vertices) > SignatureCheck.MIN_VERTICES
+    rival = options.dense and options.refine and problem.source_mask is None
+    if signatures and options.second_start and rival and "signature_map" not in reused:
+        # the rival of GMDS's finished map (below): nothing needs it before, so it is computed beside the levels
+        yield IterationReport("initialization", message="a map from the signatures alone, in the background")
+        reused["signature_map"] = run_in_background(iter_signature_map(problem.source, target))
     commute = None
     if commute_time:
         yield IterationReport("geodesics", message="commute-time distances of the samples")
@@ -227,7 +239,7 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float, 
                          weights[:coarse, :coarse], options, partial, source_share)
     )
     check = signature_map = None
-    if options.signature_probe > 0 and min(problem.source.n_vertices, target.n_vertices) > SignatureCheck.MIN_VERTICES:
+    if signatures:
         yield IterationReport("initialization", 1, n_levels, message="wave kernel signatures of both meshes")
         # probed where the map is asked for: outside the mask
         kept = np.flatnonzero(~problem.source_mask) if problem.source_mask is not None \
@@ -237,16 +249,13 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float, 
             kept = away if len(away) >= options.signature_probe else kept
         check = SignatureCheck(problem.source, target,
                                rng.choice(kept, min(options.signature_probe, len(kept)), replace=False))
-    rival = options.dense and options.refine and problem.source_mask is None
     if check is not None and options.second_start and (rival or problem.source_mask is not None):
         # the signatures' own map (:mod:`~gmds_core.solver.second_start`): without a mask, the rival of
         # the finished map; with one (where it cannot be a rival: it would pull the masked
         # vertices), one more coarse start. As a start on faust_r it displaced right GMDS
         # hypotheses (006 -> 032: 0.026 -> 0.168; 40 pairs: mean 0.0206 -> 0.0228); on the faces
         # with a 1.5 cm lip band it was the only right start (0.19 -> 0.008)
-        if "signature_map" in reused:
-            yield IterationReport("initialization", 1, n_levels, message="the signatures' map of the first match")
-        else:
+        if "signature_map" not in reused:
             yield IterationReport("initialization", 1, n_levels, message="a map from the signatures alone")
             reused["signature_map"] = yield from levels.refining(iter_signature_map(problem.source, target),
                                                                  "the signatures' map", "initialization", 1)
@@ -322,6 +331,9 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float, 
                 levels, check, ranked, finish, dense_of, (records, orientation, dense), why)
     final = records[-1]
     if dense is not None and rival and signature_map is not None:
+        if isinstance(signature_map, BackgroundRun):
+            signature_map = yield from signature_map.result(IterationReport(
+                "refine", n_levels, n_levels, message="waiting for the signatures' map"))
         gmds_dense = dense
         dense, records, orientation = yield from _second_start(levels, check, source_rows, dense_of, dense,
                                                                 records, orientation, signature_map)

@@ -107,7 +107,7 @@ class RefineReport:
     changed: int
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, nogil=True)
 def _descend_to_nearest(queries, rows, offsets, neighbours, start, max_moves):  # pragma: no cover - compiled
     """For each query, walk from its start vertex to the neighbour nearest to it while that helps."""
     n, k = queries.shape
@@ -417,7 +417,7 @@ def nearest_on_fans(target: TriMesh, phi_t: FloatArray, query: FloatArray, verti
     return SurfacePoints(faces, bary)
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, nogil=True)
 def _nearest_on_fans(rows, query, vertices, offsets, face_of, faces):  # pragma: no cover - compiled
     """(face, barycentric coordinates) of each query's nearest point on the fan of its vertex."""
     n, k = query.shape
