@@ -3,9 +3,7 @@
 A beam search (:func:`~gmds_core.solver.initialization.coarse_assignments`) fits the coarse
 points' geodesic distances to those between target candidates (farthest points: the
 extremities first), guided by a descriptor of each point; every hypothesis comes with its
-image under the source's symmetry, and for a source with parts missing under the target's. The
-best one also comes with a point moved to its other place far away (a front for a back), which
-the search's best assignments can all miss.
+image under the source's symmetry, and for a source with parts missing under the target's.
 """
 
 from __future__ import annotations
@@ -95,76 +93,8 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
             add(candidates[mirror[a]])
         if len(chosen) == options.hypotheses:
             break
-    # the best assignment with one point moved across the body (a navel onto the lower back):
-    # the search's best assignments all share such a point when its distances fit both places
-    if len(assignments):
-        for a in moved_variants(assignments[0], d_coarse, d_scaled, descriptor_cost, w_coarse,
-                                REACH_SPACINGS * candidate_spacing(d_scaled), MOVED_HYPOTHESES):
-            for verts in (candidates[a],) + ((candidates[a][swap],) if swap is not None else ()):
-                if not any(np.array_equal(c, verts) for c in chosen):
-                    chosen.append(verts)
     for verts in chosen:
         yield SurfacePoints.from_vertices(target, verts)
-
-
-#: points of the best assignment moved, one at a time, to their other place (:func:`moved_variants`)
-MOVED_HYPOTHESES = 2
-#: a point's other place is farther than this many candidate spacings from where it is
-REACH_SPACINGS = 2.0
-
-
-def candidate_spacing(d_candidates: FloatArray) -> float:
-    """The median distance from a target candidate to its nearest other candidate."""
-    apart = d_candidates + np.diag(np.full(len(d_candidates), np.inf))
-    return float(np.median(apart.min(axis=1))) if len(d_candidates) > 1 else 0.0
-
-
-def moved_variants(assignment: IndexArray, d_coarse: FloatArray, d_candidates: FloatArray, descriptor_cost: FloatArray,
-                   weights: FloatArray, reach: float, count: int) -> list[IndexArray]:
-    """The assignment with one point moved to the candidate farther than ``reach`` that fits it best.
-
-    Each point's other place is the candidate, away from where the point is and from the other
-    points' candidates, whose distances to the other points' candidates and descriptor fit the
-    point's best; the ``count`` points whose other place costs least over their own are moved,
-    one a variant. A body's front and back are that far apart and fit the distances between its
-    extremities alike: on faust_r 031 -> 041 every one of the search's best 64 assignments put
-    the navel on the lower back, the others right, and the body came out front onto back.
-
-    Parameters
-    ----------
-    assignment : (k,) int
-        Candidate index of each coarse point.
-    d_coarse : (k, k) float
-        Distances between the coarse points.
-    d_candidates : (m, m) float
-        Distances between the candidates, in the same units.
-    descriptor_cost, weights : (k, m), (k, k) float
-        As in :func:`~gmds_core.solver.initialization.coarse_assignments`.
-    reach : float
-    count : int
-
-    Returns
-    -------
-    list of (k,) int
-    """
-    k, m = descriptor_cost.shape
-    increase, other = np.full(k, np.inf), np.zeros(k, dtype=np.int64)
-    for i in range(k):
-        rest = np.delete(np.arange(k), i)
-        cost = descriptor_cost[i] + np.sum(
-            weights[i, rest] * (d_coarse[i, rest][None, :] - d_candidates[:, assignment[rest]]) ** 2, axis=1)
-        allowed = d_candidates[assignment[i]] > reach
-        allowed[assignment] = False
-        if allowed.any():
-            other[i] = int(np.argmin(np.where(allowed, cost, np.inf)))
-            increase[i] = cost[other[i]] - cost[assignment[i]]
-    variants = []
-    for i in np.argsort(increase)[:count]:
-        if np.isfinite(increase[i]):
-            moved = np.array(assignment)
-            moved[i] = other[i]
-            variants.append(moved)
-    return variants
 
 
 def candidate_symmetry(d_candidates: np.ndarray, descriptors: np.ndarray, scale: float,

@@ -44,8 +44,7 @@ class GMDSOptions:
     hypotheses : int
         Best coarse assignments refined over ``probe_levels`` levels before one is kept; each
         comes with its image under the coarse points' own symmetry (left and right swapped),
-        so both turning senses are tried. Up to four more are the best one with a point moved
-        across the body (:func:`~gmds_core.solver.coarse_starts.moved_variants`), and their images.
+        so both turning senses are tried.
     probe_levels : int
         Levels each hypothesis is refined over before they are ranked: those that keep the
         orientation at least half as well as the best one first, then by the signature gap
