@@ -2,11 +2,13 @@
 
 import threading
 
+import numpy as np
 import pytest
 
-from gmds_core import GMDSOptions, GMDSProblem, iter_match
+from gmds_core import GMDSOptions, GMDSProblem, iter_match, match
 from gmds_core.background import BackgroundRun, kernels_thread_safe
 from gmds_core.generators import drain
+from gmds_core.solver import gmds
 
 from ..conftest import faust_mesh, needs_data
 
@@ -61,7 +63,7 @@ def test_cancel_stops_the_work_at_its_next_report():
     run = BackgroundRun(endless())
     run.cancel()
     assert ended.is_set()
-    assert not run._thread.is_alive()
+    assert not any(t.name == "gmds-background" and t.is_alive() for t in threading.enumerate())
 
 
 @needs_data
@@ -83,11 +85,6 @@ def test_a_match_closed_early_leaves_no_thread_behind():
 
 @needs_data
 def test_the_map_is_the_same_with_the_signatures_map_computed_beside_the_levels(monkeypatch):
-    import numpy as np
-
-    from gmds_core import match
-    from gmds_core.solver import gmds
-
     source, target = faust_mesh("tr_reg_002"), faust_mesh("tr_reg_007")
     beside = match(source, target, dense=True)
     monkeypatch.setattr(gmds, "run_in_background", lambda steps: BackgroundRun(steps, threaded=False))
