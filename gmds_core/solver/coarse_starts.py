@@ -19,13 +19,14 @@ from ..surface_points import SurfacePoints
 from ..typed import FloatArray, IndexArray
 from .initialization import coarse_assignments, distance_quantiles
 from .options import GMDSOptions
+from .orientation import vertex_turns
 
 __all__ = ["automatic_starts", "candidate_symmetry"]
 
 
 def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracle, candidates: IndexArray,
                      coarse_ids: IndexArray, d_coarse: FloatArray, w_coarse: FloatArray, options: GMDSOptions,
-                     partial: bool = False, source_share: float = 1.0):
+                     partial: bool = False, source_share: float = 1.0, keep_sense: bool = True):
     """Coarse target positions from a descriptor-guided search over target extremities.
 
     Parameters
@@ -44,6 +45,10 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
     source_share : float
         Share of the whole source's area the source has (1 unless a part is missing): lengths
         are compared at the whole source's size.
+    keep_sense : bool
+        Assignments that keep the surface's turning sense come first, and the hypotheses are
+        of distinct layouts (:func:`distinct_layouts`). Off where seeds say which way round the
+        map goes (they may ask for a mirror image): the search's best assignments then.
 
     Yields
     ------
@@ -63,10 +68,16 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
     if weight > 0:
         signature = _signature_cost(source, target, coarse_ids, candidates, float(np.median(descriptor_cost)))
         descriptor_cost = (1.0 - weight) * descriptor_cost + weight * signature
-    assignments, _ = coarse_assignments(
-        d_coarse, d_scaled, descriptor_cost,
-        source_weights=w_coarse, keep=max(4 * options.hypotheses, 8),
-    )
+    # the turning sense weighs in: without it the best assignments of faust_r 031 -> 041 all put
+    # the navel on the lower back with the hands and feet right (a mirror image the probing
+    # rejects), and their left/right images turned the body front onto back
+    turns = (vertex_turns(source, coarse_ids, source_oracle.rows(coarse_ids)),
+             vertex_turns(target, candidates, target_oracle.rows(candidates))) if keep_sense else None
+    assignments, _ = coarse_assignments(d_coarse, d_scaled, descriptor_cost, source_weights=w_coarse, keep=BEAM,
+                                        beam=BEAM, turns=turns, turn_cost=TURN_COST * k * scale_s**2)
+    if keep_sense:
+        assignments = distinct_layouts(assignments, d_scaled, LAYOUT_REACH * scale_s, options.hypotheses,
+                                       LAYOUT_VARIANTS)
     # the coarse points' best self-map other than the identity (on a body: left and right swapped);
     # each hypothesis comes with its image under it, so both turning senses are always tried
     # (on faust_r 054 -> 056 all 16 hypotheses of the search were mirror images)
@@ -95,6 +106,61 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
             break
     for verts in chosen:
         yield SurfacePoints.from_vertices(target, verts)
+
+
+#: partial assignments the beam search keeps, all of them returned
+BEAM = 4000
+#: a coarse point's cost for reversing the whole turning sense, in k squared sqrt(area)s (the best
+#: assignments of faust_r cost 0.013-0.03 of it)
+TURN_COST = 0.01
+#: assignments of distinct layouts have a point this share of sqrt(area) apart (the coarse
+#: candidates are about 0.09 apart; a navel and the lower back 0.25-0.35)
+LAYOUT_REACH = 0.2
+#: assignments kept of each layout (faust_r 006 -> 032, its hands side by side, the best of the right
+#: layout with a hand on the neighbouring candidate: 0.093 with one of each layout, 0.027 with two)
+LAYOUT_VARIANTS = 2
+
+
+def distinct_layouts(assignments: IndexArray, d_candidates: FloatArray, reach: float, count: int,
+                     variants: int = 1) -> IndexArray:
+    """The best assignments of distinct layouts: a layout's first assignment has a point ``reach``
+    away from its place in every better one.
+
+    The search's best assignments are mostly one layout with a point or two moved to a neighbouring
+    candidate: the 64 best of faust_r 016 -> 020 were all the body turned front onto back (or its
+    left/right image); the right layout came later.
+
+    Parameters
+    ----------
+    assignments : (n, k) int
+        Candidate index of each coarse point, best first.
+    d_candidates : (m, m) float
+        Distances between the candidates.
+    reach : float
+    count : int
+        Most assignments returned.
+    variants : int
+        Most assignments of one layout; each differs from every one before it in two points or more.
+
+    Returns
+    -------
+    (c, k) int
+        c <= count rows of ``assignments``, in their order.
+    """
+    chosen: list[IndexArray] = []
+    layouts: list[int] = []  # of each chosen assignment
+    for a in assignments:
+        same = [layouts[i] for i, b in enumerate(chosen) if np.max(d_candidates[a, b]) <= reach]
+        if not same:
+            layouts.append(max(layouts, default=-1) + 1)
+        elif layouts.count(same[0]) < variants and np.all([np.sum(a != b) >= 2 for b in chosen]):
+            layouts.append(same[0])
+        else:
+            continue
+        chosen.append(a)
+        if len(chosen) == count:
+            break
+    return np.array(chosen, dtype=np.int64).reshape(len(chosen), assignments.shape[1])
 
 
 def candidate_symmetry(d_candidates: np.ndarray, descriptors: np.ndarray, scale: float,

@@ -9,7 +9,7 @@ from ..geodesics.oracle import GeodesicOracle
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray, IndexArray
 
-__all__ = ["coarse_assignments", "distance_quantiles", "interpolate_points"]
+__all__ = ["coarse_assignments", "distance_quantiles", "interpolate_points", "turn_disagreement"]
 
 QUANTILES = np.linspace(0.05, 0.95, 10)
 
@@ -48,6 +48,8 @@ def coarse_assignments(
     beam: int = 4000,
     keep: int = 8,
     source_weights: FloatArray | None = None,
+    turns: tuple[FloatArray, FloatArray] | None = None,
+    turn_cost: float = 0.0,
 ) -> tuple[IndexArray, FloatArray]:
     """Assignments of k source points to target candidates with the least distortion.
 
@@ -72,6 +74,13 @@ def coarse_assignments(
         How many complete assignments to return.
     source_weights : (k, k) float, optional
         Pair weights (zero drops a pair).
+    turns : ((k, k, k), (m, m, m)) float, optional
+        Signed sines between the geodesic directions towards the points, seen at each source
+        point, and towards the candidates, seen at each candidate
+        (:func:`~gmds_core.solver.orientation.vertex_turns`): each new point then costs
+        ``turn_cost`` times the share of its turning sense the extension reverses
+        (:func:`turn_disagreement`), so assignments that keep the orientation come first.
+    turn_cost : float
 
     Returns
     -------
@@ -91,6 +100,8 @@ def coarse_assignments(
         c = np.repeat(cost, len(cand)) + descriptor_cost[i, new]
         residual = source_distances[i, :i][None, :] - candidate_distances[new[:, None], ext]
         c = c + np.sum(w[i, :i][None, :] * residual**2, axis=1)
+        if turns is not None and i >= 2:
+            c = c + turn_cost * turn_disagreement(turns[0][i, :i, :i], turns[1], new, ext)
         distinct = np.all(ext != new[:, None], axis=1)
         c = np.where(distinct, c, np.inf)
         order = np.argsort(c)[:beam]
@@ -98,6 +109,32 @@ def coarse_assignments(
         partial = np.concatenate([ext[order], new[order, None]], axis=1)
         cost = c[order]
     return partial[:keep], cost[:keep]
+
+
+def turn_disagreement(source_sines: FloatArray, target_sines: FloatArray, new: IndexArray, ext: IndexArray) -> FloatArray:
+    """Share of the turning sense at a new point that each extension of a partial assignment reverses.
+
+    Parameters
+    ----------
+    source_sines : (i, i) float
+        ``[j, l]``: signed sine from the geodesic direction towards earlier point j to that
+        towards l, at the new point (:func:`~gmds_core.solver.orientation.vertex_turns`).
+    target_sines : (m, m, m) float
+        The same at candidate c between candidates a and b, ``[c, a, b]``.
+    new : (n,) int
+        The new point's candidate in each extension.
+    ext : (n, i) int
+        The earlier points' candidates in each extension.
+
+    Returns
+    -------
+    (n,) float
+        In [0, 1]: the reversed pairs' share of the summed ``|sine|`` (near-collinear pairs barely count).
+    """
+    j, l = np.triu_indices(len(source_sines), 1)
+    sines = source_sines[j, l]
+    reversed_ = target_sines[new[:, None], ext[:, j], ext[:, l]] * sines[None, :] < 0
+    return (reversed_ * np.abs(sines)).sum(axis=1) / max(float(np.abs(sines).sum()), 1e-300)
 
 
 def interpolate_points(

@@ -18,7 +18,7 @@ from ..mesh import TriMesh
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray, IndexArray
 
-__all__ = ["agreement_share", "orientation_agreement", "point_orientation"]
+__all__ = ["agreement_share", "orientation_agreement", "point_orientation", "vertex_turns"]
 
 
 def _turns(mesh: TriMesh, faces: IndexArray, corner_distances: FloatArray, j: IndexArray, k: IndexArray):
@@ -31,6 +31,32 @@ def _turns(mesh: TriMesh, faces: IndexArray, corner_distances: FloatArray, j: In
     g_j = np.einsum("nc,ncx->nx", corner_distances[rows, j], grads)
     g_k = np.einsum("nc,ncx->nx", corner_distances[rows, k], grads)
     return signed_sine(g_j, g_k, mesh.face_normals[faces] * mesh.orientation_signs[faces, None])
+
+
+def vertex_turns(mesh: TriMesh, vertices: IndexArray, rows: FloatArray) -> FloatArray:
+    """Signed sines between the geodesic directions towards points, seen at some vertices.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+    vertices : (n,) int
+        Where the directions are seen.
+    rows : (p, M) float
+        Distances from p points to every vertex.
+
+    Returns
+    -------
+    (n, p, p) float
+        ``[v, a, b]``: sine of the angle turning the direction towards point a into that towards
+        b at vertex ``vertices[v]``, about its outward normal (as :func:`point_orientation`).
+    """
+    face = mesh.vertex_incident_face[0][vertices]
+    grads = mesh.barycentric_gradients[face]  # (n, 3 corners, 3 xyz)
+    normals = mesh.face_normals[face] * mesh.orientation_signs[face, None]
+    directions = np.einsum("pnc,ncx->npx", rows[:, mesh.faces[face]], grads)  # (n, p, 3)
+    p = len(rows)
+    return np.stack([signed_sine(np.repeat(g, p, axis=0), np.tile(g, (p, 1)), np.tile(n, (p * p, 1))).reshape(p, p)
+                     for g, n in zip(directions, normals)])
 
 
 def signed_sine(a: FloatArray, b: FloatArray, normals: FloatArray) -> FloatArray:

@@ -135,20 +135,18 @@ def test_a_subdivided_faust_r_pair_is_matched_on_copies_and_mapped_at_every_full
 
 @needs_data
 @pytest.mark.slow
-def test_a_subdivided_pair_whose_map_turned_over_has_its_turned_regions_put_back():
+def test_a_subdivided_pair_whose_map_turned_over_comes_out_right():
     """faust_r line 20 (tr_reg_020 -> tr_reg_024) Loop-subdivided to about 20,000 vertices, default
     copies of 6,000: the best hypothesis finished turned over (orientation -0.52) and the next
     one finished turned front onto back, which the retries kept (0.61 direct, 0.089 symmetric).
     Compared by their finished scores, the best hypothesis finished without the spectral
-    re-alignment won (0.0138 at 300 template points; 0.0150 on the native meshes). Now the
-    regions turned against the rest are put back at the repair level (six of eight re-seated),
-    the map no longer turns over and comes out right without the comparison: measured 0.0133."""
+    re-alignment won (0.0138 at 300 template points; 0.0150 on the native meshes); then the
+    regions turned against the rest were put back at the repair level (0.0133). Since the coarse
+    search keeps the turning sense and hands over distinct layouts, none is re-seated: 0.0143."""
     source, target, truth = _subdivided_faust_pair(20)
     keep = np.sort(np.random.default_rng(0).choice(len(truth), 300, replace=False))
     truth = GroundTruth(truth.source_vertices[keep], truth.target_vertices[keep], truth.target_mirror[keep])
-    reports, corr = run_steps(iter_match(GMDSProblem(source, target), GMDSOptions(dense=True)))
-
-    assert any(r.message.startswith("turned regions") and "re-seated none" not in r.message for r in reports)
+    _, corr = run_steps(iter_match(GMDSProblem(source, target), GMDSOptions(dense=True)))
     report = evaluate_truth(GeodesicOracle(target), truth, corr.dense)
     assert not report.flipped
     assert report.mean < 0.016

@@ -113,17 +113,17 @@ def test_a_match_that_gmds_alone_turned_front_to_back_comes_out_right_both_ways(
 
 @needs_data
 @pytest.mark.slow
-def test_a_body_gmds_turned_round_onto_a_coarser_scan_comes_right_from_the_signatures_map():
+def test_a_body_gmds_turned_round_onto_a_coarser_scan_comes_out_right():
     """faust_r 026 -> 050 with the target decimated to 2,000 vertices: GMDS finished the body
     turned round (0.531 direct error at the template points, a lower distortion than the truth's)
     and outscored the signatures' map as it came (0.045, partly wrong); that map finished through
-    every level as a hypothesis of its own scores better than both, measured 0.0252."""
+    every level as a hypothesis of its own scored better than both, 0.0252. Since the coarse
+    search keeps the turning sense, GMDS's own map is right and kept: measured 0.0253."""
     source, scan = faust_mesh("tr_reg_026"), faust_mesh("tr_reg_050")
     copy = decimated_copy(scan, 2000)
     target = copy.coarse
     oracle = GeodesicOracle(target, "fmm")
-    reports, corr = run_steps(iter_match(GMDSProblem(source, target), GMDSOptions(dense=True)))
-    assert any(r.message.startswith("kept the signatures' map finished by GMDS") for r in reports)
+    _, corr = run_steps(iter_match(GMDSProblem(source, target), GMDSOptions(dense=True)))
     errors = geodesic_errors(oracle, corr.dense.subset(faust_template("tr_reg_026")),
                              copy.to_coarse(faust_template("tr_reg_050")))
     assert errors.mean() < 0.03
