@@ -47,8 +47,9 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
         are compared at the whole source's size.
     keep_sense : bool
         Assignments that keep the surface's turning sense come first, and the hypotheses are
-        of distinct layouts (:func:`distinct_layouts`). Off where seeds say which way round the
-        map goes (they may ask for a mirror image): the search's best assignments then.
+        of distinct layouts (:func:`distinct_layouts`); else the search's best assignments.
+        Off for a source with parts missing: on faust_r 040 -> 047 without a hand it turned the body
+        front onto back (0.099 -> 0.477), without the legs below the knees too (0.046 -> 0.423).
 
     Yields
     ------
@@ -73,8 +74,9 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
     # rejects), and their left/right images turned the body front onto back
     turns = (vertex_turns(source, coarse_ids, source_oracle.rows(coarse_ids)),
              vertex_turns(target, candidates, target_oracle.rows(candidates))) if keep_sense else None
-    assignments, _ = coarse_assignments(d_coarse, d_scaled, descriptor_cost, source_weights=w_coarse, keep=BEAM,
-                                        beam=BEAM, turns=turns, turn_cost=TURN_COST * k * scale_s**2)
+    assignments, _ = coarse_assignments(d_coarse, d_scaled, descriptor_cost, source_weights=w_coarse,
+                                        keep=BEAM if keep_sense else max(4 * options.hypotheses, 8), beam=BEAM,
+                                        turns=turns, turn_cost=TURN_COST * k * scale_s**2)
     if keep_sense:
         assignments = distinct_layouts(assignments, d_scaled, LAYOUT_REACH * scale_s, options.hypotheses,
                                        LAYOUT_VARIANTS)

@@ -42,9 +42,11 @@ class GMDSOptions:
         64 the right assignment was missing among the hypotheses of faust_r 036 -> 039 and
         027 -> 077).
     hypotheses : int
-        Best coarse assignments refined over ``probe_levels`` levels before one is kept; each
-        comes with its image under the coarse points' own symmetry (left and right swapped),
-        so both turning senses are tried.
+        Coarse assignments refined over ``probe_levels`` levels before one is kept: the best
+        that keep the turning sense, of distinct layouts
+        (:func:`~gmds_core.solver.coarse_starts.distinct_layouts`); each comes with its image
+        under the coarse points' own symmetry (left and right swapped), so both turning senses
+        are tried.
     probe_levels : int
         Levels each hypothesis is refined over before they are ranked: those that keep the
         orientation at least half as well as the best one first, then by the signature gap
