@@ -129,8 +129,8 @@ def distinct_layouts(assignments: IndexArray, d_candidates: FloatArray, reach: f
     away from its place in every better one.
 
     The search's best assignments are mostly one layout with a point or two moved to a neighbouring
-    candidate: the 64 best of faust_r 016 -> 020 were all the body turned front onto back (or its
-    left/right image); the right layout came later.
+    candidate: the hypotheses from the 8 best of faust_r 016 -> 020 were all the body turned front
+    onto back or reflected, and the match 0.566; from distinct layouts, 0.027.
 
     Parameters
     ----------
