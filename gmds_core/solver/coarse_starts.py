@@ -75,7 +75,7 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
     turns = (vertex_turns(source, coarse_ids, source_oracle.rows(coarse_ids)),
              vertex_turns(target, candidates, target_oracle.rows(candidates))) if keep_sense else None
     assignments, _ = coarse_assignments(d_coarse, d_scaled, descriptor_cost, source_weights=w_coarse,
-                                        keep=BEAM if keep_sense else max(4 * options.hypotheses, 8), beam=BEAM,
+                                        keep=None if keep_sense else max(4 * options.hypotheses, 8),
                                         turns=turns, turn_cost=TURN_COST * k * scale_s**2)
     if keep_sense:
         assignments = distinct_layouts(assignments, d_scaled, LAYOUT_REACH * scale_s, options.hypotheses,
@@ -110,8 +110,6 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
         yield SurfacePoints.from_vertices(target, verts)
 
 
-#: partial assignments the beam search keeps, all of them returned
-BEAM = 4000
 #: a coarse point's cost for reversing the whole turning sense, in k squared sqrt(area)s (the best
 #: assignments of faust_r cost 0.013-0.03 of it)
 TURN_COST = 0.01

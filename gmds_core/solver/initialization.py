@@ -46,7 +46,7 @@ def coarse_assignments(
     *,
     candidates_per_point: int = 12,
     beam: int = 4000,
-    keep: int = 8,
+    keep: int | None = 8,
     source_weights: FloatArray | None = None,
     turns: tuple[FloatArray, FloatArray] | None = None,
     turn_cost: float = 0.0,
@@ -70,8 +70,8 @@ def coarse_assignments(
         squared distance residuals after weighting).
     candidates_per_point : int
     beam : int
-    keep : int
-        How many complete assignments to return.
+    keep : int or None
+        How many complete assignments to return (None: every one the beam kept).
     source_weights : (k, k) float, optional
         Pair weights (zero drops a pair).
     turns : ((k, k, k), (m, m, m)) float, optional
