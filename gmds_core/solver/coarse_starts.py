@@ -26,7 +26,7 @@ __all__ = ["automatic_starts", "candidate_symmetry"]
 
 def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracle, candidates: IndexArray,
                      coarse_ids: IndexArray, d_coarse: FloatArray, w_coarse: FloatArray, options: GMDSOptions,
-                     partial: bool = False, source_share: float = 1.0, keep_sense: bool = True):
+                     partial: bool = False, source_share: float = 1.0):
     """Coarse target positions from a descriptor-guided search over target extremities.
 
     Parameters
@@ -45,16 +45,22 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
     source_share : float
         Share of the whole source's area the source has (1 unless a part is missing): lengths
         are compared at the whole source's size.
-    keep_sense : bool
-        Assignments that keep the surface's turning sense come first, and the hypotheses are
-        of distinct layouts (:func:`distinct_layouts`); else the search's best assignments.
-        Off for a source with parts missing: on faust_r 040 -> 047 without a hand it turned the body
-        front onto back (0.099 -> 0.477), without the legs below the knees too (0.046 -> 0.423).
 
     Yields
     ------
     SurfacePoints
         (k,) target images of the coarse points, one hypothesis each.
+
+    Notes
+    -----
+    The search weighs the turning sense and its hypotheses are of distinct layouts
+    (:func:`distinct_layouts`). A source with parts missing gets the hypotheses of the search's
+    best assignments without either first, then :data:`PARTIAL_EXTRA` of those. Either set alone
+    loses right maps the other has: on the 60 faust_r cuts of docs/partial_scans_gmds_only.md
+    the first set alone gave a mean direct error of 0.090, both 0.083 (right now: 006 -> 032
+    without the legs below the knees 0.685 -> 0.044, 028 -> 038 from mid-thigh 0.459 -> 0.043,
+    002 -> 007 without the head 0.607 -> 0.032; turned now: 040 -> 047 without a hand 0.099 ->
+    0.477, 010 -> 070 below the knees 0.026 -> 0.478, 016 -> 066 from mid-thigh 0.042 -> 0.406).
     """
     source, target = source_oracle.mesh, target_oracle.mesh
     d_candidates = target_oracle.pairwise(candidates)
@@ -73,13 +79,10 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
     # the navel on the lower back with the hands and feet right (a mirror image the probing
     # rejects), and their left/right images turned the body front onto back
     turns = (vertex_turns(source, coarse_ids, source_oracle.rows(coarse_ids)),
-             vertex_turns(target, candidates, target_oracle.rows(candidates))) if keep_sense else None
-    assignments, _ = coarse_assignments(d_coarse, d_scaled, descriptor_cost, source_weights=w_coarse,
-                                        keep=None if keep_sense else max(4 * options.hypotheses, 8),
+             vertex_turns(target, candidates, target_oracle.rows(candidates)))
+    assignments, _ = coarse_assignments(d_coarse, d_scaled, descriptor_cost, source_weights=w_coarse, keep=None,
                                         turns=turns, turn_cost=TURN_COST * k * scale_s**2)
-    if keep_sense:
-        assignments = distinct_layouts(assignments, d_scaled, LAYOUT_REACH * scale_s, options.hypotheses,
-                                       LAYOUT_VARIANTS)
+    sense_kept = distinct_layouts(assignments, d_scaled, LAYOUT_REACH * scale_s, options.hypotheses, LAYOUT_VARIANTS)
     # the coarse points' best self-map other than the identity (on a body: left and right swapped);
     # each hypothesis comes with its image under it, so both turning senses are always tried
     # (on faust_r 054 -> 056 all 16 hypotheses of the search were mirror images)
@@ -94,22 +97,28 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
     mirror = candidate_symmetry(d_scaled, desc_t, scale_s) if partial else None
     chosen: list[np.ndarray] = []
 
-    def add(verts) -> None:
-        if len(chosen) < options.hypotheses and not any(np.sum(c != verts) < 2 for c in chosen):
-            chosen.append(verts)  # one differing in one point only is left out: the optimization sorts it out
+    def add_all(assignments: IndexArray, count: int) -> None:
+        """Each assignment's candidates and their images, until ``count`` hypotheses are chosen; one that
+        differs from a chosen one in one point only is left out (the optimization sorts it out)."""
+        for a in assignments:
+            for verts in [candidates[a]] + ([] if swap is None else [candidates[a][swap]]) \
+                    + ([] if mirror is None else [candidates[mirror[a]]]):
+                if len(chosen) < count and not any(np.sum(c != verts) < 2 for c in chosen):
+                    chosen.append(verts)
+            if len(chosen) == count:
+                return
 
-    for a in assignments:
-        add(candidates[a])
-        if swap is not None:
-            add(candidates[a][swap])
-        if mirror is not None:
-            add(candidates[mirror[a]])
-        if len(chosen) == options.hypotheses:
-            break
+    if partial:
+        plain, _ = coarse_assignments(d_coarse, d_scaled, descriptor_cost, source_weights=w_coarse,
+                                      keep=max(4 * options.hypotheses, 8))
+        add_all(plain, options.hypotheses)
+    add_all(sense_kept, len(chosen) + (PARTIAL_EXTRA if partial else options.hypotheses))
     for verts in chosen:
         yield SurfacePoints.from_vertices(target, verts)
 
 
+#: hypotheses of the sense-keeping search added to a source with parts missing
+PARTIAL_EXTRA = 8
 #: a coarse point's cost for reversing the whole turning sense, in k squared sqrt(area)s (the best
 #: assignments of faust_r cost 0.013-0.03 of it)
 TURN_COST = 0.01

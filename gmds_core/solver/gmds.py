@@ -236,7 +236,7 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float, 
                          source_rows)
     starts = list(
         automatic_starts(source_oracle, target_oracle, candidates, samples[:coarse], d_raw[:coarse, :coarse],
-                         weights[:coarse, :coarse], options, partial, source_share, keep_sense=not partial)
+                         weights[:coarse, :coarse], options, partial, source_share)
     )
     check = signature_map = None
     if signatures:
