@@ -15,7 +15,7 @@ from threadpoolctl import threadpool_limits
 
 from ..background import BackgroundRun, run_in_background
 from ..errors import GMDSError
-from ..generators import drain
+from ..generators import drain, relay
 from ..geodesics.oracle import GeodesicOracle
 from ..geodesics.sampling import farthest_point_sampling, level_sizes
 from ..mesh import TriMesh
@@ -167,10 +167,35 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
             yield IterationReport("initialization", message=f"the source covers {share:.0%} of the target: "
                                   "matched again at that size")
             corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
-        return corr
+        return (yield from _refined_as_a_part(problem, options, source_oracle, target_oracle, share, corr))
     finally:  # a cancelled match stops the work it left in the background
         if isinstance(reused.get("signature_map"), BackgroundRun):
             reused["signature_map"].cancel()
+
+
+def _refined_as_a_part(problem: GMDSProblem, options: GMDSOptions, source_oracle: GeodesicOracle,
+                       target_oracle: GeodesicOracle, source_share: float, corr: Correspondence):
+    """The kept map of a source with parts missing refined again, as a part of the target.
+
+    From eq. (6) of the kept samples (matched at ``source_share``), with functional maps reaching
+    1 / share into the target's basis, the share the kept map covers
+    (:func:`~gmds_core.spectral.refine.iter_refine`'s ``source_share``). Only the kept map: the
+    layouts and sizes are chosen on the square maps' refinements, as before, because maps reaching
+    further refined turned layouts as much as right ones (faust_r 020 -> 024 without the legs
+    below the knees: the right map's score 0.0606 against the turned one's 0.0586).
+    """
+    if corr.dense is None or not options.refine:
+        return corr
+    share = max(covered_share(problem.target, corr.dense), MIN_SOURCE_SHARE)
+    start = dense_map(source_oracle.rows(corr.source_vertices) * _size_ratio(problem, source_share), target_oracle,
+                      corr.target_points, neighbours=options.neighbours)
+    n = problem.source.n_vertices
+    refined = yield from relay(iter_refine(problem.source, problem.target, start, source_share=share),
+                               lambda step: IterationReport(
+                                   "refine", len(corr.levels), len(corr.levels), step.modes, n_points=n,
+                                   message=f"refining the map as {share:.0%} of the target: "
+                                           f"{step.modes} of {step.last_modes} modes, {step.changed} vertices moved"))
+    return replace(corr, dense=vertex_images(problem.source, problem.target, refined))
 
 
 def _size_ratio(problem: GMDSProblem, source_share: float) -> float:

@@ -58,6 +58,8 @@ RESOLUTION_DRIFT = 1.5
 COARSER_EDGES = 1.4
 #: query-row pairs up to which :func:`nearest_rows` compares all of them (about 10k x 10k)
 BRUTE_FORCE_PAIRS = 10**8
+#: the smallest share of the target a source is taken for (:func:`iter_refine`)
+MIN_SHARE = 0.25
 #: distances held at once by :func:`nearest_rows` (8 MB)
 BRUTE_FORCE_BLOCK = 10**6
 
@@ -183,22 +185,24 @@ def two_rings(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
     return rings.indptr.astype(np.int64), rings.indices.astype(np.int64)
 
 
-def _functional_map(weighted: FloatArray, gram: FloatArray, images: FloatArray, orthogonal: bool) -> FloatArray:
-    """(k, k) map C with ``phi_s @ C ~ images`` in the source's mass inner product.
+def _functional_map(weighted: FloatArray, gram: FloatArray, images: FloatArray, k: int, orthogonal: bool
+                    ) -> FloatArray:
+    """(k, k_t) map C with ``phi_s[:, :k] @ C ~ images`` (n, k_t) in the source's mass inner product.
 
     ``weighted`` is ``(phi_s * mass).T`` and ``gram`` is ``weighted @ phi_s``, both for at least
     k modes: the leading blocks of the largest basis serve every smaller one.
     """
-    k = images.shape[1]
     c = np.linalg.solve(gram[:k, :k], weighted[:k] @ images)
     if orthogonal:
-        u, _, vt = np.linalg.svd(c)
+        u, _, vt = np.linalg.svd(c, full_matrices=False)
         c = u @ vt
     return c
 
 
-def spectral_bases(source: TriMesh, target: TriMesh, modes: int) -> tuple[FloatArray, FloatArray]:
-    """The first ``modes`` eigenfunctions of both meshes, scaled to unit-area surfaces.
+def spectral_bases(source: TriMesh, target: TriMesh, modes: int, modes_t: int | None = None
+                   ) -> tuple[FloatArray, FloatArray]:
+    """The first ``modes`` eigenfunctions of both meshes (``modes_t`` of the target's if given),
+    scaled to unit-area surfaces.
 
     A millimetre mesh and a metre mesh get the same coordinates, and the transpose of a
     functional map undoes it as for two surfaces of one size. The eigenpairs are cached per mesh.
@@ -206,10 +210,10 @@ def spectral_bases(source: TriMesh, target: TriMesh, modes: int) -> tuple[FloatA
     Returns
     -------
     phi_s : (M_s, modes) float
-    phi_t : (M_t, modes) float
+    phi_t : (M_t, modes or modes_t) float
     """
     phi_s = laplacian_eigenpairs(source, modes)[1] * np.sqrt(source.area)
-    phi_t = laplacian_eigenpairs(target, modes)[1] * np.sqrt(target.area)
+    phi_t = laplacian_eigenpairs(target, modes if modes_t is None else modes_t)[1] * np.sqrt(target.area)
     return phi_s, phi_t
 
 
@@ -224,6 +228,7 @@ def zoomout(
     orthogonal: bool = False,
     moving: BoolArray | None = None,
     global_modes: int = 0,
+    target_per_source: float = 1.0,
 ) -> Generator[RefineReport, None, tuple[np.ndarray, FloatArray]]:
     """ZoomOut steps for some source vertices; a generator, one report per basis size.
 
@@ -248,12 +253,15 @@ def zoomout(
         The vertices whose image is searched; the others' images stay as given (all move by default).
     global_modes : int
         Basis sizes up to which the search is over every target vertex (:attr:`RefineOptions.global_modes`).
+    target_per_source : float
+        Target modes for each source mode (up to the k of ``phi_t``): 1 / share for a source that
+        is a part of the target (:func:`iter_refine`).
 
     Returns
     -------
     vertices : (n,) int
         The last point map (the given vertices where not ``moving``).
-    c : (k_last, k_last) float
+    c : (k_last, k_t) float
         The last functional map.
     """
     c = None
@@ -262,11 +270,12 @@ def zoomout(
     moving = np.ones(len(vertices), dtype=bool) if moving is None else np.asarray(moving, dtype=bool)
     vertices, images = np.array(vertices), np.array(images)
     for k in sizes:
-        c = _functional_map(weighted, gram, images[:, :k], orthogonal)
+        k_t = min(int(round(k * target_per_source)), phi_t.shape[1])
+        c = _functional_map(weighted, gram, images[:, :k_t], k, orthogonal)
         # ZoomOut's point map: each source vertex to the nearest target vertex once the target's
         # coordinates are carried into the source basis (for an orthogonal C, the same as carrying
         # the source's into the target basis)
-        carried = phi_t[:, :k] @ c.T
+        carried = phi_t[:, :k_t] @ c.T
         if k <= global_modes:
             nearest = nearest_rows(phi_s[moving, :k], carried)
         else:
@@ -326,6 +335,7 @@ def iter_refine(
     options: RefineOptions | None = None,
     *,
     source_mask: BoolArray | None = None,
+    source_share: float = 1.0,
 ) -> Generator[RefineReport, None, SurfacePoints]:
     """Refine the image of every source vertex; a generator, one report per basis size.
 
@@ -337,6 +347,15 @@ def iter_refine(
     options : RefineOptions, optional
     source_mask : (M_s,) bool, optional
         Vertices that keep their image (held in the fit at :data:`MASKED_WEIGHT`).
+    source_share : float
+        Share of the target's area the source is (1 unless the source is a part of it): a part
+        of a surface has its k-th eigenfunction at the frequency of the whole's k / share-th
+        (Weyl's law), so its functional maps reach that far into the target's basis, and its basis
+        stops at share x the modes of the target's (the same frequency). Square maps pulled
+        the maps of sources without a third of their area away from the truth: the figure without
+        its legs of tests/core/test_refine.py 0.047 -> 0.023 square, 0.0106 so; faust_r 020 -> 024
+        without the legs from mid-thigh, eq. (6) of GMDS's samples 0.012 -> 0.039 square, 0.029 so
+        (still above eq. (6)'s own there).
 
     Yields
     ------
@@ -358,16 +377,19 @@ def iter_refine(
     last = agreeing_modes(laplacian_eigenpairs(source, last)[0] * source.area,
                           laplacian_eigenpairs(target, last)[0] * target.area, options.first_modes, last,
                           resolution_mismatch(source, target))
-    phi_s, phi_t = spectral_bases(source, target, last)
-    sizes = basis_sizes(options.first_modes, last, options.step)
+    # a part's modes up to the whole's frequency of ``last`` (Weyl's law: its k-th is the whole's k / share-th)
+    share = min(max(source_share, MIN_SHARE), 1.0)
+    last_s = max(int(round(last * share)), min(options.first_modes, last))
+    phi_s, phi_t = spectral_bases(source, target, last_s, last)
+    sizes = basis_sizes(options.first_modes, last_s, options.step)
     weights = source.vertex_areas * np.where(fitted, 1.0, MASKED_WEIGHT)
     images = carry_values(target, points, phi_t)  # (M_s, k): target modes at each image
     vertices, c = yield from zoomout(phi_s, weights, phi_t, two_rings(target), images,
                                      points.nearest_vertices(target), sizes, options.orthogonal, moving=fitted,
-                                     global_modes=options.global_modes)
+                                     global_modes=options.global_modes, target_per_source=1.0 / share)
     refined = SurfacePoints.from_vertices(target, vertices)
     if options.sub_vertex:
-        refined = nearest_on_fans(target, phi_t[:, :last] @ c.T, phi_s[:, :last], vertices)
+        refined = nearest_on_fans(target, phi_t[:, :c.shape[1]] @ c.T, phi_s, vertices)
     return refined.where(fitted, points)
 
 
@@ -483,6 +505,7 @@ def refine_map(
     options: RefineOptions | None = None,
     *,
     source_mask: BoolArray | None = None,
+    source_share: float = 1.0,
 ) -> SurfacePoints:
     """:func:`iter_refine` run to the end."""
-    return drain(iter_refine(source, target, points, options, source_mask=source_mask))
+    return drain(iter_refine(source, target, points, options, source_mask=source_mask, source_share=source_share))

@@ -126,11 +126,11 @@ def _cut_and_matched(source_name: str, target_name: str, centres: list[int], rad
 def test_a_scan_without_a_hand_matches_its_whole_target_without_turning_round():
     """tr_reg_002 without a hand onto tr_reg_007. Before the target's symmetry joined the
     hypotheses, all 16 turned the body front onto back with left and right swapped (0.506
-    direct, 0.096 symmetric); measured now 0.0263 direct (whole source: 0.0220), the next
-    finished layout scoring 1.8 times worse: no doubt."""
+    direct, 0.096 symmetric); measured now 0.0241 direct (whole source: 0.0220; 0.0263 before the
+    kept map was refined as a part of the target), no doubt."""
     corr, report = _without_a_hand("tr_reg_002", "tr_reg_007", 0.1877)
     assert not report.flipped
-    assert report.mean < 0.04
+    assert report.mean < 0.03
     assert not corr.quality.doubtful
 
 
@@ -153,7 +153,8 @@ def test_a_scan_with_the_legs_cut_below_the_knees_matches_the_right_way_up():
     """tr_reg_020 without a fifth of its area (within 0.28 L of the feet) onto tr_reg_024.
     With the distance quantiles alone as the coarse descriptor and the source at its area's
     size every hypothesis put the hands on the feet (0.659 direct); matched again at the share
-    its map covers, the signature weighed in by the missing share, probed away from the cut, 0.0296."""
+    its map covers, the signature weighed in by the missing share, probed away from the cut, 0.0296;
+    the kept map refined as a part of the target, 0.0234."""
     corr, report = _cut_and_matched("tr_reg_020", "tr_reg_024", FEET, 0.3564, (0.18, 0.25))
     assert not report.flipped
-    assert report.mean < 0.04
+    assert report.mean < 0.03

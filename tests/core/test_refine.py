@@ -26,6 +26,7 @@ from gmds_core.spectral.refine import (
     refine_map,
     spectral_bases,
 )
+from gmds_core.solver.partial import crop
 from gmds_core.surface_points import SurfacePoints
 
 from ..conftest import DATA, faust_mesh, needs_data
@@ -100,6 +101,26 @@ def test_a_search_over_the_whole_target_brings_back_images_sent_far_away(figure_
                                truth)
     assert np.mean(descended > 0.1) > 0.15
     assert searched.max() < 1e-9
+
+
+def test_a_figure_without_its_legs_is_refined_onto_the_whole_figure_with_a_map_reaching_further(figure_pair, rng):
+    """The figure without the lowest 35 % of its vertices (0.69 of its area) onto the whole figure in
+    another pose, the true map moved three rings at random (0.047): square functional maps leave it
+    at 0.023, maps reaching 1 / 0.69 as far into the target's basis at 0.0106 (measured; 0.0103-0.0106
+    over four random seeds)."""
+    whole, target = figure_pair
+    height = whole.vertices[:, 1]
+    part, truth = crop(whole, height < np.quantile(height, 0.35))
+    share = part.area / whole.area
+    assert 0.6 < share < 0.75
+    start = SurfacePoints.from_vertices(target, _shifted_by_rings(target, 3, rng)[truth])
+    oracle = GeodesicOracle(target, "fmm")
+    before = geodesic_errors(oracle, start, truth).mean()
+    square = geodesic_errors(oracle, refine_map(part, target, start, RefineOptions(last_modes=60)), truth).mean()
+    reaching = geodesic_errors(oracle, refine_map(part, target, start, RefineOptions(last_modes=60),
+                                                  source_share=share), truth).mean()
+    assert reaching < 0.6 * square
+    assert reaching < 0.3 * before
 
 
 def test_refinement_improves_a_match_between_two_poses(figure_pair):
