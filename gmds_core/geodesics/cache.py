@@ -58,16 +58,17 @@ class CachedOracle(GeodesicOracle):
         rows : (k, M) float32
         """
         ids = np.asarray(vertex_ids, dtype=np.int64)
-        fresh = self._slot[ids] < 0
-        ids, rows = ids[fresh], np.asarray(rows, dtype=np.float32)[fresh]
-        need = self._count + len(ids)
-        if need > len(self._store):
-            grown = np.empty((max(need, 2 * len(self._store)), self.mesh.n_vertices), np.float32)
-            grown[: self._count] = self._store[: self._count]
-            self._store = grown
-        self._store[self._count : need] = rows
-        self._slot[ids] = np.arange(self._count, need)
-        self._count = need
+        with self._lock:
+            fresh = self._slot[ids] < 0
+            ids, rows = ids[fresh], np.asarray(rows, dtype=np.float32)[fresh]
+            first, need = self._count, self._count + len(ids)
+            if need > len(self._store):
+                grown = np.empty((max(need, 2 * len(self._store)), self.mesh.n_vertices), np.float32)
+                grown[:first] = self._store[:first]
+                self._store = grown
+            self._store[first:need] = rows
+            self._count = need
+            self._slot[ids] = np.arange(first, need)
 
     def vertex_ids(self) -> IndexArray:
         """(R,) int: the vertices whose rows are held, in :attr:`store` order."""
@@ -110,5 +111,6 @@ def save_oracle(oracle: CachedOracle, cache_dir: str | os.PathLike | None) -> No
         return
     Path(cache_dir).mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()
-    np.savez(buffer, vertex_ids=oracle.vertex_ids(), rows=oracle.store)
+    with oracle._lock:
+        np.savez(buffer, vertex_ids=oracle.vertex_ids(), rows=oracle.store)
     replace_file(cache_path(oracle.mesh, oracle.method, cache_dir), buffer.getvalue())

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import threading
 import warnings
 from collections.abc import Callable
 
@@ -48,6 +49,10 @@ class GeodesicOracle:
     store, so a 50,000-vertex mesh never needs an (M, M) matrix: memory is
     ``4 M`` bytes per cached row.
 
+    Rows are added under a lock, so another thread may read or pickle the oracle while
+    one computes rows (a Dask worker sends its copy to a peer while a task uses it): it
+    waits for the batch being stored and never sees a slot without its row.
+
     Parameters
     ----------
     mesh : TriMesh
@@ -92,6 +97,19 @@ class GeodesicOracle:
         self._store = np.empty((min(64, m), m), dtype=np.float32)
         self._count = 0
         self.rows_computed = 0
+        self._lock = threading.RLock()
+
+    def __getstate__(self) -> dict:
+        with self._lock:
+            state = dict(self.__dict__)
+            state["_store"] = self._store[: self._count].copy()
+            state["_slot"] = self._slot.copy()
+        del state["_lock"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.RLock()
 
     # ------------------------------------------------------------- storage
     @property
@@ -124,9 +142,12 @@ class GeodesicOracle:
             Same shape as ``vertex_ids``.
         """
         ids = np.asarray(vertex_ids, dtype=np.int64)
-        missing = np.unique(ids[self._slot[ids] < 0])
-        if len(missing):
-            self._add(self._padded(missing) if speculate else missing)
+        if np.all(self._slot[ids] >= 0):
+            return self._slot[ids]
+        with self._lock:  # another thread may have added them meanwhile
+            missing = np.unique(ids[self._slot[ids] < 0])
+            if len(missing):
+                self._add(self._padded(missing) if speculate else missing)
         return self._slot[ids]
 
     def _padded(self, missing: IndexArray) -> IndexArray:
@@ -162,9 +183,10 @@ class GeodesicOracle:
             self._store = grown
         for start in range(0, len(vertex_ids), 256):
             batch = vertex_ids[start : start + 256]
-            self._store[self._count : self._count + len(batch)] = self._compute(batch)
-            self._slot[batch] = np.arange(self._count, self._count + len(batch))
-            self._count += len(batch)
+            first = self._count
+            self._store[first : first + len(batch)] = self._compute(batch)
+            self._count = first + len(batch)  # before the slots: a reader never indexes past the store
+            self._slot[batch] = np.arange(first, first + len(batch))
         self.rows_computed += len(vertex_ids)
 
     # ---------------------------------------------------------------- views

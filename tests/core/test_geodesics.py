@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from gmds_core.errors import GMDSError
+from gmds_core.geodesics.fast_marching import FastMarchingSolver
 from gmds_core.geodesics.oracle import GeodesicOracle, geodesic_matrix
 from gmds_core.shapes import cylinder_geodesic, sphere_geodesic
 
@@ -138,3 +139,45 @@ def test_speculative_rows_fill_idle_threads_with_true_neighbour_rows(sphere, mon
     far = int(np.argmax(fresh.rows([7])[0]))
     oracle.slots(np.array([far]))
     assert oracle.rows_computed == 3  # no speculation unless asked
+
+
+
+class _HeldRows:
+    """Fast-marching rows that wait for ``release`` (module level, so the oracle still pickles)."""
+
+    computing = release = None
+
+    def __init__(self, mesh):
+        self.solver = FastMarchingSolver(mesh)
+
+    def __call__(self, batch):
+        _HeldRows.computing.set()
+        _HeldRows.release.wait(10)
+        return self.solver.distances(batch)
+
+
+def test_an_oracle_pickled_while_another_thread_adds_rows_is_whole(sphere):
+    """A Dask worker may send the reference's oracle to a peer while a task adds rows to it:
+    the copy waits for the batch being stored and holds every row it names."""
+    import pickle
+    import threading
+
+    oracle = GeodesicOracle(sphere, "fmm")
+    oracle.rows(np.arange(10))
+    _HeldRows.computing, _HeldRows.release = threading.Event(), threading.Event()
+    oracle._compute = _HeldRows(sphere)
+    adder = threading.Thread(target=oracle.rows, args=(np.arange(10, 40),))
+    adder.start()
+    assert _HeldRows.computing.wait(10)
+    copies = []
+    pickler = threading.Thread(target=lambda: copies.append(pickle.dumps(oracle)))
+    pickler.start()
+    pickler.join(0.3)
+    assert pickler.is_alive()  # waits for the batch being computed
+    _HeldRows.release.set()
+    adder.join(10)
+    pickler.join(10)
+    copy = pickle.loads(copies[0])
+    assert copy._count == 40 and np.all(copy._slot[np.arange(40)] >= 0)
+    np.testing.assert_array_equal(copy.rows(np.arange(40)), oracle.rows(np.arange(40)))
+    assert copy.rows(np.arange(40, 45)).shape == (5, sphere.n_vertices)  # the copy grows on its own
