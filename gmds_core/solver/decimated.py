@@ -9,7 +9,8 @@ on copies of both meshes decimated to about
 :attr:`~gmds_core.solver.options.GMDSOptions.coarse_mesh_vertices` vertices (quadric error
 decimation), and its map is carried to the full surfaces: each full source vertex to the closest
 point of the source copy, its image interpolated from that triangle's corners' images, then
-placed on the closest point of the full target. Seeds and masks are carried to the copies
+placed on the nearest point of the full target found over the surface from the heaviest corner's
+image. Seeds and masks are carried to the copies
 through the nearest vertices; the reports of the solve are carried back as they come, so a
 viewer shows them on the meshes it has.
 """
@@ -26,7 +27,7 @@ from scipy.spatial import cKDTree
 
 from ..generators import relay
 from ..mesh import TriMesh
-from ..spectral.refine import nearest_on_fans
+from ..spectral.refine import nearest_on_fans, nearest_rows_near, two_rings
 from ..surface_points import SurfacePoints
 from ..typed import IndexArray
 from .correspondence import Correspondence, LevelRecord
@@ -179,14 +180,22 @@ def _carried_dense(source: DecimatedCopy, target: DecimatedCopy, dense: SurfaceP
     """The image on the full target of every full source vertex, from the copies' map ``dense``.
 
     Each full source vertex is read at the closest point of the source copy; its image is
-    interpolated in space from the images of that triangle's corners and placed on the closest
-    point of the full target.
+    interpolated in space from the images of that triangle's corners and placed on the nearest
+    point of the full target, searched by a descent over the surface from the image of the corner
+    with the largest weight. Where the corners' images span a thin part (a leg, a tail) the
+    interpolated position falls inside it, and its closest point in space may be on the far side
+    or on a part nearby: cat-reference -> cat-01 Loop-subdivided to 28,822 vertices (copies of
+    6,000), 0.0248 -> 0.0196 direct error with the search (native meshes 0.0195).
     """
     coarse = source.coarse
     on_copy = nearest_on_fans(coarse, coarse.vertices, source.full.vertices,
                               cKDTree(coarse.vertices).query(source.full.vertices)[1])
     images = dense.to_cartesian(target.coarse)[coarse.faces[on_copy.faces]]  # (M_s, 3 corners, 3)
-    return target.closest_full_points(np.einsum("ni,nik->nk", on_copy.bary, images))
+    positions = np.einsum("ni,nik->nk", on_copy.bary, images)
+    heaviest = images[np.arange(len(images)), on_copy.bary.argmax(axis=1)]
+    full = target.full
+    near = nearest_rows_near(positions, full.vertices, two_rings(full), target._full_tree.query(heaviest)[1])
+    return nearest_on_fans(full, full.vertices, positions, near)
 
 
 def _lifted_report(report: IterationReport, source: DecimatedCopy, target: DecimatedCopy) -> IterationReport:

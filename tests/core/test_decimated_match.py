@@ -7,12 +7,14 @@ import warnings
 import numpy as np
 import pytest
 import trimesh
+from scipy.spatial import cKDTree
 
 from gmds_core import GeodesicOracle, GMDSOptions, GMDSProblem, TriMesh, iter_match, read_mesh
 from gmds_core.errors import GMDSError
 from gmds_core.io.ground_truth import GroundTruth, read_template_truth
 from gmds_core.shapes import icosphere, midpoint_subdivide
-from gmds_core.solver.decimated import coarse_problem, decimated_copy, needs_decimation
+from gmds_core.solver.decimated import _carried_dense, coarse_problem, decimated_copy, needs_decimation
+from gmds_core.spectral.refine import nearest_on_fans
 from gmds_core.solver.evaluation import evaluate_truth
 from gmds_core.surface_points import SurfacePoints
 
@@ -74,6 +76,27 @@ def test_points_of_the_copy_are_lifted_onto_the_full_surface(sphere_copy, rng):
     positions = lifted.to_cartesian(full)
     assert np.allclose(np.linalg.norm(positions, axis=1), 1.0, atol=0.002)  # on the full surface
     assert np.linalg.norm(positions - on_copy.to_cartesian(coarse), axis=1).max() < 0.01  # and at the same place
+
+
+def test_a_carried_image_stays_on_the_sheet_of_its_heaviest_corner(rng):
+    """A thin lens (two sheets 0.06 apart, the copy's edges 0.08): where a copy triangle's corners map
+    to both sheets, the position between their images lies inside the lens, and its closest point in
+    space may be on the other sheet (100 of 5,726 vertices before the search over the surface)."""
+    sphere = icosphere(5)
+    lens = TriMesh(sphere.vertices * np.array([1.0, 1.0, 0.03]), sphere.faces)
+    copy = decimated_copy(lens, 1000)
+    coarse = copy.coarse
+    v = coarse.vertices
+    across = rng.random(len(v)) < 0.4  # these copy vertices map to the other sheet
+    dense = SurfacePoints.from_vertices(coarse, np.where(across, cKDTree(v).query(v * [1, 1, -1])[1], np.arange(len(v))))
+
+    carried = _carried_dense(copy, copy, dense).to_cartesian(lens)
+    on_copy = nearest_on_fans(coarse, v, lens.vertices, cKDTree(v).query(lens.vertices)[1])
+    images = dense.to_cartesian(coarse)[coarse.faces[on_copy.faces]]
+    heaviest = images[np.arange(len(images)), on_copy.bary.argmax(axis=1)]
+    inner = np.linalg.norm(lens.vertices[:, :2], axis=1) < 0.9  # the sheets meet at the rim
+    assert inner.sum() > 5000
+    assert np.array_equal(np.sign(carried[inner, 2]), np.sign(heaviest[inner, 2]))
 
 
 def test_a_small_mesh_is_its_own_copy():
