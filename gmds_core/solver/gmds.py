@@ -132,7 +132,9 @@ def iter_match(
 def _sized(problem, options, source_oracle, target_oracle):
     """The match, on decimated copies when the meshes are large."""
     if needs_decimation(problem, options):
-        return (yield from iter_on_decimated_copies(problem, options, lambda p, o: _at_its_size(p, o, None, None)))
+        # the copies' map keeps its images inside triangles: the full target is finer than the copy
+        return (yield from iter_on_decimated_copies(problem, options,
+                                                    lambda p, o: _at_its_size(p, o, None, None, on_vertices=False)))
     return (yield from _at_its_size(problem, options, source_oracle, target_oracle))
 
 
@@ -142,18 +144,19 @@ SHARE_TOLERANCE = 0.03
 MAX_RESIZES = 2
 
 
-def _at_its_size(problem, options, source_oracle, target_oracle):
+def _at_its_size(problem, options, source_oracle, target_oracle, on_vertices: bool = True):
     """The match; a source with parts missing matched again at the share of the target its map covers.
 
     Its area overstates how much of the target it is (:func:`~gmds_core.solver.partial.covered_share`):
     faust_r with the legs cut below the knees, 10 pairs with the signatures in the coarse search,
-    6 right at the area's size, 8 at the true share (docs/accuracy.md).
+    6 right at the area's size, 8 at the true share (docs/accuracy.md). ``on_vertices``: the kept map
+    of every vertex on the target's vertices (:func:`~gmds_core.spectral.refine.vertex_images`).
     """
     source_oracle = _reusable(source_oracle, problem.source, options.geodesics)
     target_oracle = _reusable(target_oracle, problem.target, options.geodesics)
     share, reused = 1.0, {}  # what does not depend on the size, kept between the matches
     try:
-        corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
+        corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused, on_vertices)
         if not problem.partial_source or problem.source_mask is not None:
             return corr
         for _ in range(MAX_RESIZES):
@@ -166,15 +169,15 @@ def _at_its_size(problem, options, source_oracle, target_oracle):
             share = covered
             yield IterationReport("initialization", message=f"the source covers {share:.0%} of the target: "
                                   "matched again at that size")
-            corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused)
-        return (yield from _refined_as_a_part(problem, options, source_oracle, target_oracle, share, corr))
+            corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused, on_vertices)
+        return (yield from _refined_as_a_part(problem, options, source_oracle, target_oracle, share, corr, on_vertices))
     finally:  # a cancelled match stops the work it left in the background
         if isinstance(reused.get("signature_map"), BackgroundRun):
             reused["signature_map"].cancel()
 
 
 def _refined_as_a_part(problem: GMDSProblem, options: GMDSOptions, source_oracle: GeodesicOracle,
-                       target_oracle: GeodesicOracle, source_share: float, corr: Correspondence):
+                       target_oracle: GeodesicOracle, source_share: float, corr: Correspondence, on_vertices: bool):
     """The kept map of a source with parts missing refined again, as a part of the target.
 
     From eq. (6) of the kept samples (matched at ``source_share``), with functional maps reaching
@@ -195,7 +198,7 @@ def _refined_as_a_part(problem: GMDSProblem, options: GMDSOptions, source_oracle
                                    "refine", len(corr.levels), len(corr.levels), step.modes, n_points=n,
                                    message=f"refining the map as {share:.0%} of the target: "
                                            f"{step.modes} of {step.last_modes} modes, {step.changed} vertices moved"))
-    return replace(corr, dense=vertex_images(problem.source, problem.target, refined))
+    return replace(corr, dense=vertex_images(problem.source, problem.target, refined) if on_vertices else refined)
 
 
 def _size_ratio(problem: GMDSProblem, source_share: float) -> float:
@@ -205,7 +208,7 @@ def _size_ratio(problem: GMDSProblem, source_share: float) -> float:
     return float(np.sqrt(problem.target.area * source_share / problem.source.area))
 
 
-def _solve(problem, options, source_oracle, target_oracle, source_share: float, reused: dict):
+def _solve(problem, options, source_oracle, target_oracle, source_share: float, reused: dict, on_vertices: bool):
     """The body of :func:`iter_match`; ``source_share``: the share of the whole source's area the source has.
 
     ``reused``: the signatures' map, stored there by the first match of a source and taken by the next
@@ -365,7 +368,7 @@ def _solve(problem, options, source_oracle, target_oracle, source_share: float, 
         final = records[-1]
         if dense is not gmds_dense:
             runner_up = float("inf")  # the layouts compared are not the map kept
-    if options.refine and dense is not None:
+    if options.refine and dense is not None and on_vertices:
         dense = vertex_images(problem.source, target, dense, problem.source_mask)  # chosen on sub-vertex images
     kept_seeds = 0.0
     if seeded:

@@ -173,3 +173,20 @@ def test_a_subdivided_pair_whose_map_turned_over_comes_out_right():
     report = evaluate_truth(GeodesicOracle(target), truth, corr.dense)
     assert not report.flipped
     assert report.mean < 0.016
+
+
+def test_the_copies_map_keeps_its_images_inside_triangles_for_the_finer_full_target():
+    """On copies the kept map of every vertex is not put on the copy's vertices: it is carried to a
+    finer full target (faust_r line 10 Loop-subdivided, 20k vertices: 0.0130 -> 0.0124 direct;
+    the face mouthSmile_L subdivided 0.0042 -> 0.0037; docs/benchmarks.md)."""
+    from gmds_core.shapes import humanoid
+    from gmds_core.solver.gmds import _at_its_size
+
+    problem = GMDSProblem(humanoid(0.0, resolution=2), humanoid(0.4, resolution=2))
+    options = GMDSOptions(n_samples=60, levels=3, dense=True)
+    _, on_vertices = run_steps(_at_its_size(problem, options, None, None))
+    _, inside = run_steps(_at_its_size(problem, options, None, None, on_vertices=False))
+    assert np.allclose(on_vertices.dense.bary.max(axis=1), 1.0)
+    assert np.mean(inside.dense.bary.max(axis=1) < 0.99) > 0.5
+    assert np.array_equal(on_vertices.dense.nearest_vertices(problem.target),
+                          inside.dense.nearest_vertices(problem.target))
