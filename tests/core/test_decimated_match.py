@@ -139,7 +139,7 @@ def test_the_problem_on_the_copies_carries_seeds_and_mask(sphere_copy):
 @pytest.mark.slow
 def test_a_subdivided_faust_r_pair_is_matched_on_copies_and_mapped_at_every_full_vertex():
     """faust_r line 10 (tr_reg_005 -> tr_reg_025, own triangulations) Loop-subdivided to about
-    20,000 vertices and matched on copies of 3,000: measured 0.0127 direct error at the 5,000
+    20,000 vertices and matched on copies of 3,000: measured 0.0128 direct error at the 5,000
     template points, as on the native meshes (0.0128; docs/benchmarks.md)."""
     source, target, truth = _subdivided_faust_pair(10)
     options = GMDSOptions(coarse_mesh_vertices=3000, dense=True)
