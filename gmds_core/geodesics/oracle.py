@@ -142,8 +142,9 @@ class GeodesicOracle:
             Same shape as ``vertex_ids``.
         """
         ids = np.asarray(vertex_ids, dtype=np.int64)
-        if np.all(self._slot[ids] >= 0):
-            return self._slot[ids]
+        slots = self._slot[ids]
+        if np.all(slots >= 0):
+            return slots
         with self._lock:  # another thread may have added them meanwhile
             missing = np.unique(ids[self._slot[ids] < 0])
             if len(missing):

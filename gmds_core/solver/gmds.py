@@ -170,7 +170,8 @@ def _at_its_size(problem, options, source_oracle, target_oracle, on_vertices: bo
             yield IterationReport("initialization", message=f"the source covers {share:.0%} of the target: "
                                   "matched again at that size")
             corr = yield from _solve(problem, options, source_oracle, target_oracle, share, reused, on_vertices)
-        return (yield from _refined_as_a_part(problem, options, source_oracle, target_oracle, share, corr, on_vertices))
+        return (yield from _refined_as_a_part(problem, options, source_oracle, target_oracle, share, corr,
+                                              on_vertices))
     finally:  # a cancelled match stops the work it left in the background
         if isinstance(reused.get("signature_map"), BackgroundRun):
             reused["signature_map"].cancel()

@@ -14,8 +14,8 @@ from gmds_core.errors import GMDSError
 from gmds_core.io.ground_truth import GroundTruth, read_template_truth
 from gmds_core.shapes import icosphere, midpoint_subdivide
 from gmds_core.solver.decimated import _carried_dense, coarse_problem, decimated_copy, needs_decimation
-from gmds_core.spectral.refine import nearest_on_fans
 from gmds_core.solver.evaluation import evaluate_truth
+from gmds_core.spectral.refine import nearest_on_fans
 from gmds_core.surface_points import SurfacePoints
 
 from ..conftest import DATA, needs_data, run_steps
@@ -88,7 +88,8 @@ def test_a_carried_image_stays_on_the_sheet_of_its_heaviest_corner(rng):
     coarse = copy.coarse
     v = coarse.vertices
     across = rng.random(len(v)) < 0.4  # these copy vertices map to the other sheet
-    dense = SurfacePoints.from_vertices(coarse, np.where(across, cKDTree(v).query(v * [1, 1, -1])[1], np.arange(len(v))))
+    mirrored = cKDTree(v).query(v * [1, 1, -1])[1]
+    dense = SurfacePoints.from_vertices(coarse, np.where(across, mirrored, np.arange(len(v))))
 
     carried = _carried_dense(copy, copy, dense).to_cartesian(lens)
     on_copy = nearest_on_fans(coarse, v, lens.vertices, cKDTree(v).query(lens.vertices)[1])

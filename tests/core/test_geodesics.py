@@ -141,7 +141,6 @@ def test_speculative_rows_fill_idle_threads_with_true_neighbour_rows(sphere, mon
     assert oracle.rows_computed == 3  # no speculation unless asked
 
 
-
 class _HeldRows:
     """Fast-marching rows that wait for ``release`` (module level, so the oracle still pickles)."""
 

@@ -14,6 +14,7 @@ from gmds_core.mesh import TriMesh
 from gmds_core.shapes import humanoid
 from gmds_core.solver.evaluation import geodesic_errors
 from gmds_core.solver.decimated import decimated_copy
+from gmds_core.solver.partial import crop
 from gmds_core.spectral.laplacian import laplacian_eigenpairs, resolution_mismatch
 from gmds_core.spectral.refine import (
     SPECTRUM_WINDOW,
@@ -26,7 +27,6 @@ from gmds_core.spectral.refine import (
     refine_map,
     spectral_bases,
 )
-from gmds_core.solver.partial import crop
 from gmds_core.surface_points import SurfacePoints
 
 from ..conftest import DATA, faust_mesh, needs_data
