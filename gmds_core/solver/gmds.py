@@ -461,12 +461,12 @@ def _best_of_layouts(levels: LevelSolver, check: SignatureCheck, ranked, finish,
     # keeps it less well than the right map (faust_r without a hand, agreement of the maps of
     # every vertex: +0.36 against +0.59, +0.39 / +0.74, +0.43 / +0.49), while its signature gap
     # x distortion came within 10 % of the right map's or under it
-    weighed = [m.gap * m.distortion / max(m.orientation, 1e-3) for m in scores]
+    weighed = [m.product / max(m.orientation, 1e-3) for m in scores]
     keys = preference_keys([m.seed_offset for m in scores], [m.orientation for m in scores], weighed, SEED_SLACK)
     kept = min(range(len(keys)), key=keys.__getitem__)
     yield IterationReport("repair", n_levels, n_levels, message=(
-        f"kept layout {kept + 1} of {len(finished)} finished (signature gap x distortion / orientation "
-        + ", ".join(f"{w:.4f}" for w in weighed) + ")"))
+        f"kept layout {kept + 1} of {len(finished)} finished (signature gap x distortion x rigid misfit / orientation "
+        + ", ".join(f"{w:.3g}" for w in weighed) + ")"))
     runners_up = [k[-1] for i, k in enumerate(keys) if i != kept and k[:-1] == keys[kept][:-1]]
     return (*finished[kept], min(runners_up, default=float("inf")) / max(keys[kept][-1], 1e-300))
 
@@ -501,7 +501,8 @@ def _map_score(levels: LevelSolver, check: SignatureCheck, dense: SurfacePoints)
     """:func:`~gmds_core.solver.second_start.score_map` of a map of every vertex, with its seeds' offset."""
     problem = levels.problem
     offset = levels.seed_offset(dense.subset(problem.seed_source)) if problem.seed_source is not None else 0.0
-    return score_map(check, levels.d_source, levels.weights, levels.target_oracle, levels.samples, dense, offset)
+    return score_map(check, levels.d_source, levels.weights, levels.target_oracle, levels.samples, dense, offset,
+                     levels.patches)
 
 
 def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, dense_of, dense: SurfacePoints,
@@ -551,8 +552,8 @@ def _second_start(levels: LevelSolver, check: SignatureCheck, source_rows, dense
     polished_score = _map_score(levels, check, polished_dense)
     if better_map([scores[1], polished_score], SEED_SLACK) == 1:
         yield IterationReport("refine", n_levels, n_levels, message=(
-            "kept the signatures' map polished by GMDS (signature gap x distortion "
-            f"{polished_score.gap * polished_score.distortion:.4f})"))
+            "kept the signatures' map polished by GMDS (signature gap x distortion x rigid misfit "
+            f"{polished_score.product:.5f})"))
         other, final = polished_dense, polished
     else:
         final = levels.replaced(final, other.subset(samples), geodesic)

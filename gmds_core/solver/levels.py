@@ -24,6 +24,7 @@ from ..typed import FloatArray, IndexArray
 from .correspondence import LevelRecord
 from .embedding_stress import CombinedObjective, EmbeddingStress
 from .initialization import interpolate_points
+from .local_rigidity import SourcePatches
 from .objective import EmbeddingObjective
 from .optimize import minimize
 from .options import GMDSOptions
@@ -59,8 +60,8 @@ class LevelSolver:
     candidates : (C,) int
         Target vertices the region repair may re-seat a coarse sample at.
     source_rows : (N, M_s) float
-        Source geodesic distances from each sample to every source vertex (the turning sense of
-        the turned-region repair).
+        Source geodesic distances from each sample to every source vertex, in source units (the
+        turning sense of the turned-region repair, the discs of :attr:`patches`).
     """
 
     def __init__(self, problem: GMDSProblem, options: GMDSOptions, target_oracle: GeodesicOracle,
@@ -72,6 +73,8 @@ class LevelSolver:
         self.sizes, self.n_levels = sizes, len(sizes)
         self.coarse = coarse
         self.commute, self.candidates = commute, candidates
+        #: source discs around the samples, for the rigid misfit of finished maps
+        self.patches = SourcePatches(problem.source, source_rows, problem.source_mask)
         #: levels run on every hypothesis before one is chosen
         self.probe_levels = min(options.probe_levels, self.n_levels)
         # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis

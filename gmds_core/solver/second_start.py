@@ -8,12 +8,13 @@ Both dense maps are scored and the better one kept:
 
 1. a map whose small probe triangles keep their turning sense less than half as well as the
    other's is a mirror image, or partly one: it loses;
-2. otherwise the lower product of the signature gap (local shape carried onto like shape) and
-   the relative distortion (geodesics kept) wins: a map that is right in both senses is low in
-   both, a front-to-back map keeps geodesics but not the signatures, a map with limbs swapped
-   matches the signatures of look-alike places but not the geodesics. Between GMDS's map and
-   the signatures' (:func:`better_layout`) the product is divided by the square root of the
-   orientation agreement.
+2. otherwise the lower product of the signature gap (local shape carried onto like shape), the
+   relative distortion (geodesics kept) and the rigid misfit of small discs
+   (:mod:`~gmds_core.solver.local_rigidity`: pieces of the surface moved as solids) wins: a map
+   that is right in every sense is low in each, a front-to-back map keeps geodesics but not the
+   signatures nor the shape of the discs, a map with limbs swapped matches the signatures of
+   look-alike places but not the geodesics. Between GMDS's map and the signatures'
+   (:func:`better_layout`) the product is divided by the square root of the orientation agreement.
 
 On 40 faust_r pairs the rule kept the better of the two maps on every pair when it was written
 (mean error of the kept map 0.0206, of the better one 0.0205; GMDS alone 0.106, the functional map
@@ -36,6 +37,7 @@ from ..spectral.refine import RefineOptions, RefineReport, iter_refine, spectral
 from ..spectral.signatures import signature_modes
 from ..surface_points import SurfacePoints
 from ..typed import FloatArray, IndexArray
+from .local_rigidity import SourcePatches, rigid_misfit
 from .quality import assess_match
 from .signature_check import SignatureCheck
 
@@ -79,16 +81,26 @@ class MapScore:
     seed_offset : float
         Mean distance of the seeds' images from their targets over the square root of the
         target's area (0 without seeds).
+    rigidity : float
+        :func:`~gmds_core.solver.local_rigidity.rigid_misfit` of the map: how far small pieces of
+        the source are from being moved rigidly (1 when not measured).
     """
 
     gap: float
     orientation: float
     distortion: float
     seed_offset: float = 0.0
+    rigidity: float = 1.0
+
+    @property
+    def product(self) -> float:
+        """Signature gap x distortion x rigid misfit: what the rules of the choice weigh."""
+        return self.gap * self.distortion * self.rigidity
 
 
 def score_map(check: SignatureCheck, d_source: FloatArray, weights: FloatArray, target_oracle: GeodesicOracle,
-              samples: IndexArray, dense: SurfacePoints, seed_offset: float = 0.0) -> MapScore:
+              samples: IndexArray, dense: SurfacePoints, seed_offset: float = 0.0,
+              patches: SourcePatches | None = None) -> MapScore:
     """Score a map of every source vertex.
 
     Parameters
@@ -105,10 +117,13 @@ def score_map(check: SignatureCheck, d_source: FloatArray, weights: FloatArray, 
         The image of every source vertex.
     seed_offset : float
         :attr:`MapScore.seed_offset`, measured by the caller.
+    patches : SourcePatches, optional
+        Source discs of :attr:`MapScore.rigidity` (not measured without them).
     """
     gap, orientation = check.score(dense.subset(check.probe).nearest_vertices(check.target))
     distortion = assess_match(d_source, weights, target_oracle, dense.subset(samples)).relative_distortion
-    return MapScore(gap, orientation, distortion, seed_offset)
+    rigidity = 1.0 if patches is None else rigid_misfit(patches, check.target, dense)
+    return MapScore(gap, orientation, distortion, seed_offset, rigidity)
 
 
 def preference_keys(seed_offsets, orientations, scores, seed_slack: float = float("inf"), *,
@@ -136,7 +151,7 @@ def preference_keys(seed_offsets, orientations, scores, seed_slack: float = floa
 
 def better_map(scores: list[MapScore], seed_slack: float = float("inf")) -> int:
     """Index of the map to keep (:func:`preference_keys`, scored by the gap times the distortion)."""
-    return _lowest(scores, [s.gap * s.distortion for s in scores], seed_slack)
+    return _lowest(scores, [s.product for s in scores], seed_slack)
 
 
 def better_layout(scores: list[MapScore], seed_slack: float = float("inf")) -> int:
@@ -154,7 +169,7 @@ def better_layout(scores: list[MapScore], seed_slack: float = float("inf")) -> i
     divisor (faust_r 042 -> 069 0.021 -> 0.040), the distortion counted only above 25 % over the
     lower one (019 -> 048 with a hole 0.020 -> 0.19).
     """
-    return _lowest(scores, [s.gap * s.distortion / np.sqrt(max(s.orientation, 1e-3)) for s in scores], seed_slack)
+    return _lowest(scores, [s.product / np.sqrt(max(s.orientation, 1e-3)) for s in scores], seed_slack)
 
 
 def _lowest(scores: list[MapScore], weighed: list[float], seed_slack: float) -> int:
