@@ -94,8 +94,7 @@ def automatic_starts(source_oracle: GeodesicOracle, target_oracle: GeodesicOracl
     # with a part of the source missing (a hand cut off) its self-map is no longer its symmetry,
     # the whole target's still is: each hypothesis also comes with its images' mirror images
     # (faust_r 002 -> 007 without a hand: all 16 hypotheses were turned front onto back without)
-    mirror = candidate_symmetry(d_scaled, desc_t, scale_s, turns=vertex_turns(
-        target, candidates, target_oracle.rows(candidates[:SYMMETRY_LANDMARKS]))) if partial else None
+    mirror = candidate_symmetry(d_scaled, desc_t, scale_s) if partial else None
     chosen: list[np.ndarray] = []
 
     def add_all(assignments: IndexArray, count: int) -> None:
@@ -173,12 +172,8 @@ def distinct_layouts(assignments: IndexArray, d_candidates: FloatArray, reach: f
     return np.array(chosen, dtype=np.int64).reshape(len(chosen), assignments.shape[1])
 
 
-#: extremities whose permutation gives the target's symmetry (:func:`candidate_symmetry`)
-SYMMETRY_LANDMARKS = 6
-
-
 def candidate_symmetry(d_candidates: np.ndarray, descriptors: np.ndarray, scale: float,
-                       landmarks: int = SYMMETRY_LANDMARKS, turns: FloatArray | None = None) -> np.ndarray:
+                       landmarks: int = 6) -> np.ndarray:
     """Each target candidate's image under the target's best self-map that is not near the identity.
 
     The self-map is the best permutation of the first ``landmarks`` candidates (farthest points:
@@ -189,14 +184,6 @@ def candidate_symmetry(d_candidates: np.ndarray, descriptors: np.ndarray, scale:
     the identity with neighbours swapped: a posed body's farthest points beyond its extremities
     are not in mirror pairs.
 
-    Distances to the extremities do not tell a body's front from its back: the point they fit
-    best can be the mirror point turned round (on the chest for a point of the back), so the image
-    of a hypothesis can be turned in places. With ``turns`` the image must reverse the turning
-    sense between the directions towards the landmarks (a mirror does, a turn round the body's
-    axis does not): on tr_reg_048, candidates 0.2 sqrt(area) or more from their true mirror point
-    14 -> 6 of 128 (tr_reg_038 15 -> 9; six other targets within 0.005 of their mean before), and
-    faust_r 006 -> 032 without a hand was right (0.501 -> 0.029, turned round before).
-
     Parameters
     ----------
     d_candidates : (m, m) float
@@ -205,10 +192,6 @@ def candidate_symmetry(d_candidates: np.ndarray, descriptors: np.ndarray, scale:
         Their :func:`distance_quantiles`.
     scale : float
         Length of the descriptor cost's units (as in the coarse search).
-    landmarks : int
-    turns : (m, landmarks, landmarks) float, optional
-        :func:`~gmds_core.solver.orientation.vertex_turns` of the candidates towards the first
-        ``landmarks`` candidates.
 
     Returns
     -------
@@ -224,13 +207,7 @@ def candidate_symmetry(d_candidates: np.ndarray, descriptors: np.ndarray, scale:
     cost = distortion + k * scale**2 * gap[np.arange(k), perms].sum(axis=1)
     swap = perms[np.argmin(cost)]
     misfit = d_candidates[:, None, :k] - d_candidates[None, :, swap]  # (v, u, j): d(v, l_j) - d(u, l_swap(j))
-    cost = np.sum(misfit**2, axis=2)
-    if turns is not None:
-        # [v, u]: the turning sense at v towards the landmarks against that at u towards their images
-        sense = np.einsum("vab,uab->vu", turns, turns[:, swap][:, :, swap])
-        reversed_sense = sense < 0
-        cost = np.where(reversed_sense | ~reversed_sense.any(axis=1, keepdims=True), cost, np.inf)
-    return np.argmin(cost, axis=1)
+    return np.argmin(np.sum(misfit**2, axis=2), axis=1)
 
 
 #: the least share of the whole source a source with parts missing is taken to be (cuts of up to a third are expected)

@@ -73,8 +73,10 @@ class LevelSolver:
         self.sizes, self.n_levels = sizes, len(sizes)
         self.coarse = coarse
         self.commute, self.candidates = commute, candidates
-        #: source discs around the samples, for the rigid misfit of finished maps
-        self.patches = SourcePatches(problem.source, source_rows, problem.source_mask)
+        #: source discs around the samples, for the rigid misfit of finished maps (not of a source
+        #: with parts missing: docs/accuracy.md, "Layouts chosen by how rigidly they move small pieces")
+        self.patches = None if problem.partial_source else SourcePatches(problem.source, source_rows,
+                                                                          problem.source_mask)
         #: levels run on every hypothesis before one is chosen
         self.probe_levels = min(options.probe_levels, self.n_levels)
         # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis

@@ -8,11 +8,12 @@ the shape of small pieces in space: a disc of the chest lands on the back, the t
 the face on the back of the head. Between poses of one body such a disc, away from the joints, only
 moves rigidly. So each geodesic disc of the source around a sample is fitted onto its images by a
 rotation and a uniform scale, and the median share of the disc's spread the fit leaves unexplained
-is the figure: 0.020 for that pair's right map against 0.031 turned (discs of 0.08 sqrt(area)),
-0.009 / 0.035 on 020 -> 024 without a hand, 0.024 / 0.045 on 002 -> 007 without one. It is unitless
-and scale-free, and the median leaves out the discs over joints and cuts, which bend either way.
-It only compares maps of one pair: across pairs it follows how much the bodies bend (0.08 on the
-sumner cats' right maps).
+is the figure: 0.020 for that pair's right map against 0.031 turned (discs of 0.08 sqrt(area)).
+It is unitless and scale-free, and the median leaves out the discs over joints, which bend either
+way. It only compares maps of one pair: across pairs it follows how much the bodies bend (0.08 on
+the sumner cats' right maps, 0.02-0.03 on faust_r). Sources with parts missing do not use it: on
+the 60 cut faust_r sources of benchmarks/partial_scans.py it turned three wrong maps right and
+three right maps wrong (docs/accuracy.md).
 """
 
 from __future__ import annotations

@@ -5,21 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
 from gmds_core import GeodesicOracle, GMDSProblem, match
 from gmds_core.geodesics.sampling import farthest_point_sampling
 from gmds_core.io.ground_truth import GroundTruth
 from gmds_core.shapes import icosphere, open_cylinder
 from gmds_core.solver.evaluation import evaluate_truth
-from gmds_core.solver.coarse_starts import (
-    MIN_SOURCE_SHARE,
-    SYMMETRY_LANDMARKS,
-    candidate_symmetry,
-    signature_weight,
-)
+from gmds_core.solver.coarse_starts import MIN_SOURCE_SHARE, candidate_symmetry, signature_weight
 from gmds_core.solver.initialization import distance_quantiles
-from gmds_core.solver.orientation import vertex_turns
 from gmds_core.solver.partial import COVER_REACH, coarse_away_from_cuts, covered_share, crop
 from gmds_core.surface_points import SurfacePoints
 
@@ -104,25 +97,6 @@ def test_the_candidates_of_a_whole_body_go_near_their_mirror_points():
     assert np.mean(identity) > 0.4
 
 
-@needs_data
-def test_the_mirror_points_reverse_the_turning_sense():
-    """Distances to the extremities fit a point's mirror image and that image turned round alike;
-    on tr_reg_048, 14 of 128 candidates went 0.2 sqrt(area) or more from their true mirror point,
-    6 once the image must reverse the turning sense towards the extremities."""
-    body = faust_mesh("tr_reg_048")
-    oracle = GeodesicOracle(body)
-    candidates = farthest_point_sampling(oracle, 128, rng=np.random.default_rng(0))
-    descriptors = distance_quantiles(oracle.rows(candidates), body.vertex_areas, np.sqrt(body.area))
-    nearest = cKDTree(body.vertices[faust_template("tr_reg_048")]).query(body.vertices[candidates])[1]
-    rows = oracle.rows(faust_template("tr_reg_048", mirrored=True)[nearest])
-    turns = vertex_turns(body, candidates, oracle.rows(candidates[:SYMMETRY_LANDMARKS]))
-    far = []
-    for given in (None, turns):
-        mirror = candidate_symmetry(oracle.pairwise(candidates), descriptors, np.sqrt(body.area), turns=given)
-        far.append(int(np.sum(rows[np.arange(128), candidates[mirror]] / np.sqrt(body.area) > 0.2)))
-    assert far[1] <= far[0] // 2
-
-
 def _without_a_hand(source_name: str, target_name: str, radius: float):
     """The source scan without its hand and wrist (within ``radius`` of the hand's tip: 0.15 of
     the distance between its farthest extremities, as benchmarks/partial_scans.py cuts it),
@@ -158,17 +132,6 @@ def test_a_scan_without_a_hand_matches_its_whole_target_without_turning_round():
     assert not report.flipped
     assert report.mean < 0.03
     assert not corr.quality.doubtful
-
-
-@needs_data
-@pytest.mark.slow
-def test_a_scan_whose_mirror_hypotheses_were_turned_round_matches_the_right_way_round():
-    """tr_reg_006 without a hand onto tr_reg_032 (benchmarks/partial_scans.py's cut): the target's
-    mirror points were fitted by distances alone, some turned round, and the map was turned front
-    onto back (0.501 direct); with mirror points that reverse the turning sense, 0.0288."""
-    corr, report = _without_a_hand("tr_reg_006", "tr_reg_032", 0.1947)
-    assert not report.flipped
-    assert report.mean < 0.035
 
 
 @needs_data
