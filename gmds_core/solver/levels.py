@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable, Generator
+from functools import cached_property
 
 import numpy as np
 
@@ -73,10 +74,6 @@ class LevelSolver:
         self.sizes, self.n_levels = sizes, len(sizes)
         self.coarse = coarse
         self.commute, self.candidates = commute, candidates
-        #: source discs around the samples, for the rigid misfit of finished maps (not of a source
-        #: with parts missing: docs/accuracy.md, "Layouts chosen by how rigidly they move small pieces")
-        self.patches = None if problem.partial_source else SourcePatches(problem.source, source_rows,
-                                                                          problem.source_mask)
         #: levels run on every hypothesis before one is chosen
         self.probe_levels = min(options.probe_levels, self.n_levels)
         # basin escapes of the automatic mode; one that falls on a probed level runs on the kept hypothesis
@@ -84,6 +81,15 @@ class LevelSolver:
         realign_at = _first_level(sizes, options.realign_points if commute is not None else 0)
         self.repair_at, self.realign_at = (None if at is None else max(at, self.probe_levels)
                                            for at in (repair_at, realign_at))
+
+    @cached_property
+    def patches(self) -> SourcePatches | None:
+        """Source discs around the samples, for the rigid misfit of finished maps; built when a map is
+        first scored. None for a source with parts missing (docs/accuracy.md, "Layouts chosen by how
+        rigidly they move small pieces")."""
+        if self.problem.partial_source:
+            return None
+        return SourcePatches(self.problem.source, self.source_rows, self.problem.source_mask)
 
     def _fraction(self, level: int) -> float:
         return (level - 1) / max(self.n_levels - 1, 1)
